@@ -169,6 +169,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/main.cpp
     test/ros/test_controller_config.cpp
     test/ros/test_conversions.cpp
+    test/ros/test_lateness.cpp
     test/ros/test_markers.cpp
     test/ros/test_node_config.cpp
     test/ros/test_offline_units.cpp
@@ -199,9 +200,10 @@ if(CATKIN_ENABLE_TESTING)
       add_rostest(test/ros/${scenario}.test ARGS model:=${model} DEPENDENCIES test_time_control)
     endforeach()
     add_rostest(test/ros/lockstep_offline.test ARGS model:=${model} DEPENDENCIES test_lockstep_offline)
-    # time_lossless.test is run by hand (benchmark/lossless_rtf.py measures the same):
-    # whether rosbag loses messages depends on the load of the machine (docs/time.md).
-    foreach(scenario time_suspended time_clock_jump)
+    # time_lossless.test: every output topic recorded by rosbag for 60 s of simulated
+    # time at the default fast factor, nothing lost (benchmark/lossless_rtf.py measures
+    # the highest such factor; docs/time.md).
+    foreach(scenario time_lossless time_suspended time_clock_jump)
       add_rostest(test/ros/${scenario}.test ARGS model:=${model} DEPENDENCIES ${PROJECT_NAME}_node)
     endforeach()
   endforeach()

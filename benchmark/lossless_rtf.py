@@ -2,11 +2,12 @@
 """Highest real-time factor at which rosbag record receives every message.
 
 For each factor: starts a master, the simulator as /clock source at that factor
-with the default output rates, and `rosbag record` of its outputs; lets it run for
+with the default output rates, and `rosbag record` of all its outputs (odom, imu,
+rotor_speeds, tf and /clock; --no-clock leaves the 1 kHz /clock out); lets it run for
 a fixed simulated duration; then counts the messages in the bag whose stamps lie
 in a window away from the start and the end, against duration x rate.
 
-Usage: benchmark/lossless_rtf.py [--factors 10 50 100 200] [--duration 10] [--runs 3]
+Usage: benchmark/lossless_rtf.py [--factors 10 50 100 200] [--duration 10] [--runs 3] [--no-clock]
 (run from a sourced workspace: `source <ws>/devel/setup.bash`).
 """
 import argparse
@@ -22,11 +23,11 @@ import rosbag
 import roslib.packages
 import rospkg
 
-RATES = {"odom": 100.0, "imu": 200.0, "rotor_speeds": 100.0, "tf": 100.0}
+RATES = {"odom": 100.0, "imu": 200.0, "rotor_speeds": 100.0, "tf": 100.0, "clock": 1000.0}
 NS = "quadcopter"
 
 
-def run(factor, duration, workdir):
+def run(factor, duration, workdir, clock):
     port = random.randint(20000, 40000)
     env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % port)
     master = subprocess.Popen(["rosmaster", "--core", "-p", str(port)], env=env, stdout=subprocess.DEVNULL,
@@ -47,7 +48,7 @@ def run(factor, duration, workdir):
         for key, value in (("publish_clock", "true"), ("real_time_factor", str(factor)), ("start_paused", "true")):
             subprocess.check_call(["rosparam", "set", "/%s/sim/%s" % (NS, key), value], env=env)
         bag = os.path.join(workdir, "rtf_%g.bag" % factor)
-        topics = ["/%s/odom" % NS, "/%s/imu" % NS, "/%s/rotor_speeds" % NS, "/tf"]
+        topics = ["/%s/odom" % NS, "/%s/imu" % NS, "/%s/rotor_speeds" % NS, "/tf"] + (["/clock"] if clock else [])
         record = subprocess.Popen(["rosbag", "record", "-O", bag] + topics, env=env, stdout=subprocess.DEVNULL,
                                   stderr=subprocess.DEVNULL)
         processes.append(record)
@@ -79,16 +80,18 @@ def run(factor, duration, workdir):
                     p.kill()
     # Count stamps in [0.5, 0.5 + duration - 1] of simulated time.
     start, end = 0.5, 0.5 + duration - 1.0
-    counts = dict.fromkeys(RATES, 0)
+    rates = {k: v for k, v in RATES.items() if clock or k != "clock"}
+    counts = dict.fromkeys(rates, 0)
     with rosbag.Bag(bag) as b:
         for topic, msg, _ in b.read_messages():
             name = topic.rsplit("/", 1)[-1]
-            stamps = [t.header.stamp for t in msg.transforms] if name == "tf" else [msg.header.stamp]
+            stamps = ([t.header.stamp for t in msg.transforms] if name == "tf" else
+                      [msg.clock] if name == "clock" else [msg.header.stamp])
             for s in stamps:
                 if start <= s.to_sec() < end:
                     counts[name] += 1
     os.unlink(bag)
-    lost = {k: round((end - start) * RATES[k]) - counts[k] for k in RATES}
+    lost = {k: round((end - start) * rates[k]) - counts[k] for k in rates}
     return lost
 
 
@@ -97,14 +100,15 @@ def main():
     parser.add_argument("--factors", type=float, nargs="+", default=[10, 50, 100, 150, 200, 300, 500])
     parser.add_argument("--duration", type=float, default=20.0, help="simulated seconds per run")
     parser.add_argument("--runs", type=int, default=3)
+    parser.add_argument("--no-clock", action="store_true", help="do not record /clock (1 kHz)")
     args = parser.parse_args()
     workdir = tempfile.mkdtemp(prefix="quadcopter_sim_rtf_")
     print("factor  run  lost messages per topic (negative = more than expected)")
     for factor in args.factors:
         for r in range(args.runs):
-            lost = run(factor, args.duration, workdir)
-            total = sum(abs(v) for v in lost.values())
-            print("%6g  %3d  %s  %s" % (factor, r + 1, "LOSSLESS" if total <= 1 else "LOST    ",
+            lost = run(factor, args.duration, workdir, not args.no_clock)
+            ok = all(abs(v) <= 1 for v in lost.values())  # duration x rate, +-1 per topic
+            print("%6g  %3d  %s  %s" % (factor, r + 1, "LOSSLESS" if ok else "LOST    ",
                                          " ".join("%s=%d" % kv for kv in sorted(lost.items()))))
             sys.stdout.flush()
 

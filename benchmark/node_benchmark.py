@@ -8,8 +8,10 @@
    "receive wall time - header stamp". The stamp is the ideal time of the state (ROS
    time at start + k * 1 ms, the node's absolute schedule), so the delay is the
    lateness against the ideal schedule plus publishing, TCP transport and rospy's
-   deserialisation: an upper bound of the node's own jitter. Then the same run with no
-   subscriber (CPU only): the cost of publishing.
+   deserialisation: an upper bound of the node's own jitter. The node's own figure,
+   the target's: its diagnostics time every publish() call against the message's
+   deadline on the monotonic clock (publication lateness p50 / p99 / max, since the
+   start). Then the same run with no subscriber (CPU only): the cost of publishing.
 2. Command-to-state latency, with the reference controller in a separate process and
    as nodelets in one manager: rotor_speeds published at 1 kHz (one per physics step),
    the controller answering every odom message with a command stamped with the odom's
@@ -42,6 +44,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu
 from tf2_msgs.msg import TFMessage
 from geometry_msgs.msg import PoseStamped
+from diagnostic_msgs.msg import DiagnosticArray
 
 from quadcopter_sim.msg import RotorSpeeds
 
@@ -87,11 +90,12 @@ class Master(object):
         stop(self.process)
 
 
-def stop(process):
+def stop(process, timeout=15):
+    """SIGINT (as Ctrl-C: roslaunch and the nodes shut down cleanly), then SIGKILL."""
     if process.poll() is None:
         process.send_signal(signal.SIGINT)
         try:
-            process.wait(timeout=15)
+            process.wait(timeout=timeout)
         except subprocess.TimeoutExpired:
             process.kill()
             process.wait()
@@ -111,9 +115,17 @@ def real_time_run(duration, subscribe):
         node = subprocess.Popen(["rosrun", "quadcopter_sim", "quadcopter_sim_node", "__ns:=/" + NS, "__name:=sim"],
                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         delays = {"odom": [], "imu": [], "tf": [], "rotor_speeds": []}
+        lateness = {}
         subs = []
         try:
             rospy.init_node("node_benchmark", anonymous=True, disable_signals=True)
+
+            def on_diagnostics(msg):
+                for status in msg.status:
+                    if status.hardware_id == "quadcopter_sim":
+                        lateness.update({v.key: float(v.value) for v in status.values
+                                         if v.key.startswith("publication")})
+            diagnostics = rospy.Subscriber("/diagnostics", DiagnosticArray, on_diagnostics)
             if subscribe:
                 def recorder(name, stamp_of):
                     def callback(msg):
@@ -139,9 +151,11 @@ def real_time_run(duration, subscribe):
             rss = vm_rss_mb(node.pid)
             for s in subs:
                 s.unregister()
+            time.sleep(1.0)  # one more diagnostics update
+            diagnostics.unregister()
         finally:
             stop(node)
-    return 100.0 * (c1 - c0) / (t1 - t0), rss, {k: list(v) for k, v in delays.items()}
+    return 100.0 * (c1 - c0) / (t1 - t0), rss, {k: list(v) for k, v in delays.items()}, dict(lateness)
 
 
 def latency_run(duration, nodelets, workdir):
@@ -236,8 +250,15 @@ def main():
     print("load average at start: %s" % open("/proc/loadavg").read().strip())
 
     cpu, cpu_quiet, rss, p50, p99, pmax = [], [], [], [], [], []
+    late50, late99, latemax = [], [], []
     for r in range(args.runs):
-        c, m, delays = child(args, "realtime", "subscribed")
+        c, m, delays, lateness = child(args, "realtime", "subscribed")
+        late50.append(lateness.get("publication lateness p50 [us]", float("nan")))
+        late99.append(lateness.get("publication lateness p99 [us]", float("nan")))
+        latemax.append(lateness.get("publication lateness max [us]", float("nan")))
+        print("real time, subscribed, run %d: publication lateness (the node's diagnostics, %d publications): "
+              "p50 %.0f us p99 %.0f us max %.0f us" % (r + 1, lateness.get("publications timed", 0), late50[-1],
+                                                      late99[-1], latemax[-1]))
         everything = [d for v in delays.values() for d in v]
         cpu.append(c)
         rss.append(m)
@@ -249,7 +270,7 @@ def main():
               (r + 1, c, m, 1e6 * p50[-1], 1e6 * p99[-1], 1e6 * pmax[-1],
                ", ".join("%s %d msgs p99 %.0f us" % (k, len(v), 1e6 * percentile(v, 99))
                          for k, v in sorted(delays.items()))))
-        c, m, _ = child(args, "realtime", "quiet")
+        c, m, _, _ = child(args, "realtime", "quiet")
         cpu_quiet.append(c)
         print("real time, no subscriber, run %d: CPU %.2f %% of one core" % (r + 1, c))
         sys.stdout.flush()
@@ -276,8 +297,10 @@ def main():
           (med(cpu), "MET" if med(cpu) <= 3.0 else "MISS"))
     print("  CPU, real time, no subscriber                     %6.2f %% of one core   (cost of publishing: %.2f)" %
           (med(cpu_quiet), med(cpu) - med(cpu_quiet)))
-    print("  delay receive - stamp, p50 / p99 / max            %.0f / %.0f / %.0f us   target p99 <= 100 us   %s" %
-          (1e6 * med(p50), 1e6 * med(p99), 1e6 * med(pmax), "MET" if med(p99) <= 100e-6 else "MISS"))
+    print("  publication lateness, p50 / p99 / max             %.0f / %.0f / %.0f us   target p99 <= 100 us   %s" %
+          (med(late50), med(late99), med(latemax), "MET" if med(late99) <= 100 else "MISS"))
+    print("  delay receive - stamp (rospy), p50 / p99 / max    %.0f / %.0f / %.0f us   (lateness + transport + rospy)" %
+          (1e6 * med(p50), 1e6 * med(p99), 1e6 * med(pmax)))
     print("  VmRSS                                             %6.1f MB   target <= 20 MB   %s" %
           (med(rss), "MET" if med(rss) <= 20.0 else "MISS"))
     for name, periods in latency.items():

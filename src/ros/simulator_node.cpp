@@ -1,16 +1,19 @@
 #include "quadcopter_sim/ros/simulator_node.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <utility>
 
 #include <rosgraph_msgs/Clock.h>
+#ifdef __linux__
+#include <sys/prctl.h>
+#endif
 #include <boost/make_shared.hpp>
 
 #include "quadcopter_sim/ros/conversions.h"
 #include "quadcopter_sim/ros/markers.h"
-#include "quadcopter_sim/ros/output_schedule.h"
 #include "quadcopter_sim/rotation.h"
 
 namespace quadcopter_sim
@@ -195,6 +198,7 @@ void SimulatorNode::onCommand(const RotorSpeeds::ConstPtr& message)
   std::lock_guard<std::mutex> lock(mutex_);
   if (pacing_ != Pacing::kLockstep)
   {
+    catchUpLocked();
     applyCommand(command);  // takes effect at the next physics step
     return;
   }
@@ -215,6 +219,7 @@ void SimulatorNode::setPaused(bool paused)
     std::lock_guard<std::mutex> lock(mutex_);
     if (paused_ == paused)
       return;
+    catchUpLocked();  // the state of the moment of pausing
     paused_ = paused;
   }
   wake_.notify_all();
@@ -236,6 +241,7 @@ bool SimulatorNode::onUnpause(std_srvs::Empty::Request&, std_srvs::Empty::Respon
 bool SimulatorNode::onReset(std_srvs::Empty::Request&, std_srvs::Empty::Response&)
 {
   std::lock_guard<std::mutex> lock(mutex_);
+  catchUpLocked();
   // Simulated time keeps running: a clock that jumped back would make every tf
   // buffer downstream drop its data (docs/time.md).
   simulator_.setState(initial_state_);
@@ -289,6 +295,7 @@ bool SimulatorNode::onSetState(SetState::Request& request, SetState::Response& r
   state.orientation.normalize();
   state.velocity = state.orientation * body_velocity;  // the twist is given in the body frame, as in odom
   std::lock_guard<std::mutex> lock(mutex_);
+  catchUpLocked();
   if (!simulator_.setState(state))
   {
     response.message = "rejected by the simulator";
@@ -314,6 +321,7 @@ void SimulatorNode::onWind(const geometry_msgs::Vector3Stamped::ConstPtr& messag
                       config_.world_frame.c_str());
     return;
   }
+  catchUpLocked();
   wind_ = wind;
   updateDisturbance();
 }
@@ -337,6 +345,7 @@ void SimulatorNode::onWrench(const geometry_msgs::WrenchStamped::ConstPtr& messa
                       config_.world_frame.c_str(), config_.base_frame.c_str(), frame.c_str());
     return;
   }
+  catchUpLocked();
   wrench.active = true;
   wrench.in_body_frame = frame == config_.base_frame;
   wrench.until = simulator_.time() + config_.wrench_duration;
@@ -359,85 +368,169 @@ void SimulatorNode::updateDisturbance()
   simulator_.setDisturbance(d);
 }
 
+void SimulatorNode::stepLocked()
+{
+  if (pacing_ != Pacing::kLockstep && config_.command_timeout > 0.0 && !timed_out_ &&
+      simulator_.time() - last_command_time_ >= config_.command_timeout - 1e-12)
+  {
+    timed_out_ = true;
+    ++stats_.command_timeouts;
+    simulator_.setCommand(Eigen::Vector4d::Zero());
+    ROS_WARN("quadcopter_sim: no valid rotor command for %g s (command_timeout): rotor command set to zero",
+             config_.command_timeout);
+  }
+  updateDisturbance();
+  simulator_.step();
+  ++stats_.steps;
+  if (simulator_.numericalFailures() != reported_numerical_failures_)
+  {
+    if (reported_numerical_failures_ == 0)
+      ROS_ERROR("quadcopter_sim: a physics step gave a non-finite state; keeping the last finite state");
+    reported_numerical_failures_ = simulator_.numericalFailures();
+  }
+  if (simulator_.singularSteps() != reported_singular_steps_)
+  {
+    reported_singular_steps_ = simulator_.singularSteps();
+    ROS_ERROR_THROTTLE(5.0,
+                       "quadcopter_sim: pitch at or moving fast near +-90 deg (within %.2f deg, or an Euler "
+                       "angle moving by more than a tenth of cos(theta) in one step): the Euler-Lagrange model "
+                       "cannot represent this attitude; these steps use Newton-Euler (%llu so far)",
+                       90.0 - std::acos(Simulator::kEulerLagrangeMinCosPitch) * 180.0 / M_PI,
+                       static_cast<unsigned long long>(reported_singular_steps_));
+  }
+}
+
 void SimulatorNode::stepAndPublish()
 {
-  std::uint64_t step = 0;
+  Outputs outputs;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (pacing_ != Pacing::kLockstep && config_.command_timeout > 0.0 && !timed_out_ &&
-        simulator_.time() - last_command_time_ >= config_.command_timeout - 1e-12)
-    {
-      timed_out_ = true;
-      ++stats_.command_timeouts;
-      simulator_.setCommand(Eigen::Vector4d::Zero());
-      ROS_WARN("quadcopter_sim: no valid rotor command for %g s (command_timeout): rotor command set to zero",
-               config_.command_timeout);
-    }
-    updateDisturbance();
-    simulator_.step();
-    step = ++stats_.steps;
-    if (simulator_.numericalFailures() != reported_numerical_failures_)
-    {
-      if (reported_numerical_failures_ == 0)
-        ROS_ERROR("quadcopter_sim: a physics step gave a non-finite state; keeping the last finite state");
-      reported_numerical_failures_ = simulator_.numericalFailures();
-    }
-    if (simulator_.singularSteps() != reported_singular_steps_)
-    {
-      reported_singular_steps_ = simulator_.singularSteps();
-      ROS_ERROR_THROTTLE(5.0,
-                         "quadcopter_sim: pitch at or moving fast near +-90 deg (within %.2f deg, or an Euler "
-                         "angle moving by more than a tenth of cos(theta) in one step): the Euler-Lagrange model "
-                         "cannot represent this attitude; these steps use Newton-Euler (%llu so far)",
-                         90.0 - std::acos(Simulator::kEulerLagrangeMinCosPitch) * 180.0 / M_PI,
-                         static_cast<unsigned long long>(reported_singular_steps_));
-    }
+    stepLocked();
+    collectOutputsLocked(stats_.steps, true, &outputs);
   }
-  publishDue(step);
-  publishClock(false);
+  publishOutputs(&outputs);
+}
+
+bool SimulatorNode::isOutputStep(std::uint64_t step) const
+{
+  return dueOutputs(config_, step).any() ||
+         (config_.odometry_sensor_enabled && isDue(step, config_.odometry_sensor_rate, config_.physics_rate)) ||
+         (config_.markers_enabled && isDue(step, config_.markers_rate, config_.physics_rate)) ||
+         (config_.publish_clock && isDue(step, config_.clock_rate, config_.physics_rate));
+}
+
+Clock::time_point SimulatorNode::deadlineLocked(std::uint64_t step) const
+{
+  return schedule_anchor_ + wallDuration((static_cast<double>(step) - static_cast<double>(schedule_anchor_step_)) *
+                                         step_period_);
+}
+
+void SimulatorNode::catchUpLocked()
+{
+  if (pacing_ != Pacing::kWallClock || !schedule_active_ || paused_)
+    return;
+  const Clock::time_point now = Clock::now();
+  while (!isOutputStep(stats_.steps + 1) && deadlineLocked(stats_.steps + 1) <= now)
+    stepLocked();
+}
+
+void SimulatorNode::collectOutputsLocked(std::uint64_t step, bool with_clock, Outputs* outputs)
+{
+  Outputs& out = *outputs;
+  out.step = step;
+  out.due = dueOutputs(config_, step);
+  out.odometry_sensor =
+      config_.odometry_sensor_enabled && isDue(step, config_.odometry_sensor_rate, config_.physics_rate);
+  out.markers = config_.markers_enabled && isDue(step, config_.markers_rate, config_.physics_rate);
+  out.clock = with_clock && config_.publish_clock && !(clock_published_ && step == last_clock_step_) &&
+              (!clock_published_ || isDue(step, config_.clock_rate, config_.physics_rate));
+  if (!out.any())
+    return;
+  out.state = simulator_.state();
+  out.stamp = stampAt(time_origin_, simulator_.time());
+  if (out.clock)
+  {
+    last_clock_step_ = step;
+    clock_published_ = true;
+  }
+  // The sensor models advance one sample per publication (their rates are the
+  // output rates), in step order, so a seed gives the same samples in every mode.
+  if (out.due.imu)
+    out.imu = toImu(imu_model_.measure(out.state.body_rates, simulator_.specificForce(), out.state.orientation),
+                    imu_model_, out.stamp, config_.base_frame);
+  if (out.odometry_sensor)
+    out.noisy_odom = toOdometry(odometry_model_.measure(out.state), odometry_model_, out.stamp, config_.world_frame,
+                                config_.base_frame);
+}
+
+void SimulatorNode::publishOutputs(Outputs* outputs)
+{
+  Outputs& out = *outputs;
+  if (!out.any())
+    return;
+  // Lateness of each publication against its deadline (wall-clock pacing only).
+  std::array<double, 6> lateness {};
+  std::size_t late = 0;
+  const auto mark = [&]
+  {
+    if (out.has_deadline)
+      lateness[late++] = std::chrono::duration<double>(Clock::now() - out.deadline).count();
+  };
+  const State& state = out.state;
+  // Published as shared pointers: subscribers in the same process (nodelets) get the
+  // message itself, without serialisation.
+  if (out.due.odom)
+  {
+    mark();
+    odom_pub_.publish(
+        boost::make_shared<nav_msgs::Odometry>(toOdometry(state, out.stamp, config_.world_frame, config_.base_frame)));
+  }
+  if (out.due.imu)
+  {
+    mark();
+    imu_pub_.publish(boost::make_shared<sensor_msgs::Imu>(std::move(out.imu)));
+  }
+  if (out.odometry_sensor)
+  {
+    mark();
+    odometry_sensor_pub_.publish(boost::make_shared<nav_msgs::Odometry>(std::move(out.noisy_odom)));
+  }
+  if (out.markers)
+    markers_pub_.publish(airframeMarkers(state, config_.params, config_.world_frame, out.stamp, nh_.getNamespace()));
+  if (out.due.tf)
+  {
+    mark();
+    tf_broadcaster_.sendTransform(toTransform(state, out.stamp, config_.world_frame, config_.base_frame));
+  }
+  if (out.due.rotor_speeds)
+  {
+    mark();
+    rotor_speeds_pub_.publish(
+        boost::make_shared<RotorSpeeds>(toRotorSpeeds(state.rotor_speeds, out.stamp, config_.base_frame)));
+  }
+  if (out.clock)
+  {
+    mark();
+    rosgraph_msgs::Clock clock;
+    clock.clock = out.stamp;
+    clock_pub_.publish(clock);
+  }
+  if (late > 0)
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (std::size_t i = 0; i < late; ++i)
+      publication_lateness_.add(lateness[i]);
+  }
 }
 
 void SimulatorNode::publishDue(std::uint64_t step)
 {
-  const DueOutputs due = dueOutputs(config_, step);
-  const bool odometry_sensor =
-      config_.odometry_sensor_enabled && isDue(step, config_.odometry_sensor_rate, config_.physics_rate);
-  const bool markers = config_.markers_enabled && isDue(step, config_.markers_rate, config_.physics_rate);
-  if (!due.any() && !odometry_sensor && !markers)
-    return;
-  State state;
-  sensor_msgs::Imu imu;
-  nav_msgs::Odometry noisy_odom;
-  ros::Time stamp;
+  Outputs outputs;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    state = simulator_.state();
-    stamp = stampAt(time_origin_, simulator_.time());
-    // The sensor models advance one sample per publication (their rates are the
-    // output rates), in step order, so a seed gives the same samples in every mode.
-    if (due.imu)
-      imu = toImu(imu_model_.measure(state.body_rates, simulator_.specificForce(), state.orientation), imu_model_,
-                  stamp, config_.base_frame);
-    if (odometry_sensor)
-      noisy_odom =
-          toOdometry(odometry_model_.measure(state), odometry_model_, stamp, config_.world_frame, config_.base_frame);
+    collectOutputsLocked(step, false, &outputs);
   }
-  // Published as shared pointers: subscribers in the same process (nodelets) get the
-  // message itself, without serialisation.
-  if (due.odom)
-    odom_pub_.publish(
-        boost::make_shared<nav_msgs::Odometry>(toOdometry(state, stamp, config_.world_frame, config_.base_frame)));
-  if (due.imu)
-    imu_pub_.publish(boost::make_shared<sensor_msgs::Imu>(std::move(imu)));
-  if (odometry_sensor)
-    odometry_sensor_pub_.publish(boost::make_shared<nav_msgs::Odometry>(std::move(noisy_odom)));
-  if (markers)
-    markers_pub_.publish(airframeMarkers(state, config_.params, config_.world_frame, stamp, nh_.getNamespace()));
-  if (due.tf)
-    tf_broadcaster_.sendTransform(toTransform(state, stamp, config_.world_frame, config_.base_frame));
-  if (due.rotor_speeds)
-    rotor_speeds_pub_.publish(
-        boost::make_shared<RotorSpeeds>(toRotorSpeeds(state.rotor_speeds, stamp, config_.base_frame)));
+  publishOutputs(&outputs);
 }
 
 void SimulatorNode::publishClock(bool force)
@@ -465,6 +558,10 @@ void SimulatorNode::runWallClock()
   // so the schedule does not drift however long each step takes.
   const double factor = config_.real_time_factor > 0.0 ? config_.real_time_factor : config_.lossless_real_time_factor;
   const double period = config_.options.time_step / factor;  // wall time per step [s]
+#ifdef __linux__
+  // The default timer slack (50 us) would make every wake-up up to 50 us late.
+  prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
+#endif
   {
     std::lock_guard<std::mutex> lock(mutex_);
     // The node as time source starts its clock at 0; otherwise stamps are the ROS
@@ -480,44 +577,79 @@ void SimulatorNode::runWallClock()
   const double catch_up_limit =
       factor > 1.0 ? static_cast<double>(kMaxCatchUpSteps)
                    : std::min(kMaxCatchUpBurst, std::max(static_cast<double>(kMaxCatchUpSteps), 0.02 / period));
-  Clock::time_point anchor = Clock::now();
-  std::uint64_t k = 0;
+  // The thread wakes only for steps with an output due (e.g. 200 times a second for
+  // imu at 200 Hz, instead of 1000 for every step) and integrates the steps before
+  // them then; inputs integrate the passed steps first (catchUpLocked). At most this
+  // many steps per wake-up, so pause and stop stay responsive with slow outputs.
+  const std::uint64_t max_steps_per_wake =
+      static_cast<std::uint64_t>(std::clamp(std::floor(0.01 / period), 1.0, static_cast<double>(kMaxCatchUpSteps)));
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    step_period_ = period;
+    schedule_anchor_ = Clock::now();
+    schedule_anchor_step_ = stats_.steps;
+    schedule_active_ = true;
+  }
   bool warned = false;
   while (running_ && ros::ok())
   {
+    std::uint64_t target = 0;
+    Clock::time_point deadline;
     {
       std::unique_lock<std::mutex> lock(mutex_);
       if (paused_)
       {
         // Nothing is integrated and /clock stands still; resume without catching up.
         wake_.wait_for(lock, std::chrono::milliseconds(20), [this] { return !paused_ || !running_; });
-        anchor = Clock::now() - wallDuration(static_cast<double>(k) * period);
+        schedule_anchor_ = Clock::now();
+        schedule_anchor_step_ = stats_.steps;
         continue;
       }
+      target = stats_.steps + 1;
+      while (target - stats_.steps < max_steps_per_wake && !isOutputStep(target))
+        ++target;
+      deadline = deadlineLocked(target);
     }
-    ++k;
-    const Clock::time_point deadline = anchor + wallDuration(static_cast<double>(k) * period);
     std::this_thread::sleep_until(deadline);
-    const double behind = std::chrono::duration<double>(Clock::now() - deadline).count() / period;
-    if (behind > catch_up_limit)
+    const Clock::time_point woke = Clock::now();
+    const double behind = std::chrono::duration<double>(woke - deadline).count() / period;
+    Outputs outputs;
     {
-      // Suspended or overloaded: give up the lost time rather than run a burst.
-      anchor = Clock::now() - wallDuration(static_cast<double>(k) * period);
       std::lock_guard<std::mutex> lock(mutex_);
-      ++stats_.schedule_resets;
-      if (!config_.publish_clock)
-        time_origin_ = stampAt(ros::Time::now(), -simulator_.time());
-      if (!warned)
+      if (paused_)
+        continue;  // paused while asleep: the pause integrated the steps up to it
+      if (behind > catch_up_limit)
       {
-        ROS_WARN(
-            "quadcopter_sim: fell %.0f physics steps behind schedule; skipping ahead instead of catching up "
-            "(warned once; /diagnostics counts the schedule resets)",
-            behind);
-        warned = true;
+        // Suspended or overloaded: give up the lost time rather than run a burst.
+        schedule_anchor_ = woke;
+        schedule_anchor_step_ = target;
+        deadline = woke;
+        ++stats_.schedule_resets;
+        if (!config_.publish_clock)
+        {
+          const double target_time =
+              simulator_.time() + static_cast<double>(target - stats_.steps) * config_.options.time_step;
+          time_origin_ = stampAt(ros::Time::now(), -target_time);
+        }
+        if (!warned)
+        {
+          ROS_WARN(
+              "quadcopter_sim: fell %.0f physics steps behind schedule; skipping ahead instead of catching up "
+              "(warned once; /diagnostics counts the schedule resets)",
+              behind);
+          warned = true;
+        }
       }
+      while (stats_.steps < target)
+        stepLocked();
+      collectOutputsLocked(target, true, &outputs);
+      outputs.has_deadline = true;
+      outputs.deadline = deadline;
     }
-    stepAndPublish();
+    publishOutputs(&outputs);
   }
+  std::lock_guard<std::mutex> lock(mutex_);
+  schedule_active_ = false;
 }
 
 void SimulatorNode::runExternalClock()
@@ -653,6 +785,15 @@ void SimulatorNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status
   status.add("rejected commands", stats_.rejected_commands);
   status.add("command timeouts", stats_.command_timeouts);
   status.add("rejected disturbances", stats_.rejected_disturbances);
+  if (pacing_ == Pacing::kWallClock)
+  {
+    // Since the start: wall time from each message's deadline (anchor + k dt / factor)
+    // to its publish() call.
+    status.add("publications timed", publication_lateness_.count());
+    status.add("publication lateness p50 [us]", publication_lateness_.percentileMicroseconds(0.50));
+    status.add("publication lateness p99 [us]", publication_lateness_.percentileMicroseconds(0.99));
+    status.add("publication lateness max [us]", publication_lateness_.maxMicroseconds());
+  }
   status.add("numerical failures", simulator_.numericalFailures());
   status.add("singular steps", simulator_.singularSteps());
 }

@@ -351,6 +351,7 @@ TEST_F(ReliabilityTest, DiagnosticsReportRatesCountsCommandAgeAndModel)
   EXPECT_EQ(diagnostic("clamped commands"), 1.0);
   // Command age: the simulated time since the last valid command, growing in silence.
   const double age1 = diagnostic("command age [s]"), time1 = diagnostic("simulated time [s]");
+  const double timed1 = diagnostic("publications timed");
   EXPECT_GE(age1, 0.0);
   EXPECT_LT(age1, 5.0);
   spinFor(3.0);
@@ -358,6 +359,24 @@ TEST_F(ReliabilityTest, DiagnosticsReportRatesCountsCommandAgeAndModel)
   const double age2 = diagnostic("command age [s]"), time2 = diagnostic("simulated time [s]");
   EXPECT_GT(time2 - time1, 2.0);
   EXPECT_NEAR(age2 - age1, time2 - time1, 1e-6);
+  // Publication lateness: every odom, imu, tf and rotor_speeds message is timed
+  // against its deadline; the percentiles are ordered.
+  auto optionalRate = [](const std::string& key)
+  {
+    double value = 0.0;
+    return ros::param::get("sim/" + key, value) ? value : param("odom_rate");
+  };
+  const double messages_per_second =
+      param("odom_rate") + param("imu_rate") + optionalRate("tf_rate") + optionalRate("rotor_speeds_rate");
+  EXPECT_NEAR((diagnostic("publications timed") - timed1) / (time2 - time1), messages_per_second,
+              0.02 * messages_per_second);
+  const double p50 = diagnostic("publication lateness p50 [us]"), p99 = diagnostic("publication lateness p99 [us]"),
+               late_max = diagnostic("publication lateness max [us]");
+  std::cerr << "diagnostics: publication lateness p50 " << p50 << " us, p99 " << p99 << " us, max " << late_max
+            << " us" << std::endl;
+  EXPECT_GT(p50, 0.0);
+  EXPECT_LE(p50, p99);
+  EXPECT_LE(p99, late_max);
 
   // Achieved rates, over the last few updates (each over the time since the one before).
   ASSERT_GE(history_.size(), 4u);
@@ -470,11 +489,14 @@ TEST_F(ReliabilityTest, BadServiceRequestsAreRejectedWithAReasonAndChangeNothing
 TEST_F(ReliabilityTest, SoakHoverStaysFiniteCompleteAndMemoryIsFlat)
 {
   // soak.test: the node is the /clock source at real_time_factor 0 (the lossless
-  // factor), hovering open loop at sqrt(m g / 4 k) from z = 1 m over the ground.
+  // factor), hovering at z = 1 m over the ground, under the reference controller or
+  // open loop at sqrt(m g / 4 k).
   // Runs `duration` simulated seconds (private parameter of the test).
   ros::NodeHandle private_nh("~");
   double duration = 600.0;
   private_nh.param("duration", duration, duration);
+  double hover_tolerance = 1e-6;
+  private_nh.param("hover_tolerance", hover_tolerance, hover_tolerance);
   const double odom_rate = param("odom_rate");
   const int pid = nodePid(kNodeName);
   ASSERT_GT(pid, 0) << "could not find the simulator's process";
@@ -518,7 +540,17 @@ TEST_F(ReliabilityTest, SoakHoverStaysFiniteCompleteAndMemoryIsFlat)
   EXPECT_EQ(gap_errors_, 0u) << "odom messages missing, repeated or out of order";
   EXPECT_NEAR(static_cast<double>(odom_count_ - 1), (last_odom_.header.stamp - start).toSec() * odom_rate, 0.5);
   EXPECT_EQ(non_finite_, 0u);
-  EXPECT_LT(worst_, 1e-6);  // an exact equilibrium: only rounding moves it
+  EXPECT_LT(worst_, hover_tolerance);  // open loop an exact equilibrium: only rounding moves it
+  bool controller = false;
+  private_nh.param("controller", controller, controller);
+  if (controller)
+  {
+    // The controller answers every odom message with a command.
+    ASSERT_TRUE(freshDiagnostics());
+    EXPECT_GT(diagnostic("accepted commands"), 0.99 * duration * odom_rate);
+    EXPECT_EQ(diagnostic("rejected commands"), 0.0);
+    EXPECT_EQ(diagnostic("command timeouts"), 0.0);
+  }
   // No warnings but the one that says the machine could not keep the pace.
   std::size_t warnings = 0;
   for (const auto& m : log_)

@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """Time going wrong, and fast runs losing nothing.
 
-- lossless: the node as /clock source at real_time_factor 0 ("as fast as possible")
-  while `rosbag record` subscribes: the bag holds every message, no gap in any stamp
-  sequence.
+- lossless: the node as /clock source at real_time_factor 0 ("as fast as possible",
+  the default lossless factor) while `rosbag record` records every output topic for
+  60 s of simulated time (~duration): the bag holds every message (duration x rate,
+  +-1), in stamp order, with no duplicate and no gap.
 - suspended: the node process is stopped for 1 s (SIGSTOP) and continued: it skips
   ahead instead of running a burst of steps, says so once, counts it, and its
   stamps track the wall clock again.
@@ -32,7 +33,8 @@ from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Empty
 
 NS = "/quadcopter"
-TOPICS = {NS + "/odom": 0.01, NS + "/imu": 0.005, NS + "/rotor_speeds": 0.01, "/tf": 0.01}
+# Every output of the default configuration with its period in simulated time.
+OUTPUTS = {NS + "/odom": 0.01, NS + "/imu": 0.005, NS + "/rotor_speeds": 0.01, "/tf": 0.01, "/clock": 0.001}
 
 
 def wait_until(predicate, timeout):
@@ -74,42 +76,55 @@ class TimeFaults(unittest.TestCase):
         # can sustain it" (docs/time.md), so an overloaded machine skips the check.
         if os.getloadavg()[0] > 1.5 * os.cpu_count():
             self.skipTest("machine overloaded (load %.1f on %d cores)" % (os.getloadavg()[0], os.cpu_count()))
-        clock = []
-        rospy.Subscriber("/clock", Clock, lambda m: clock.append(m.clock.to_sec()))
+        duration = rospy.get_param("~duration", 60.0)  # simulated seconds checked
+        diagnostics = Diagnostics()  # progress from /diagnostics: no subscriber competes with rosbag
         bag = os.path.join(tempfile.mkdtemp(), "lossless.bag")
-        record = subprocess.Popen(["rosbag", "record", "-O", bag] + list(TOPICS), stdout=subprocess.DEVNULL,
+        record = subprocess.Popen(["rosbag", "record", "-O", bag] + list(OUTPUTS), stdout=subprocess.DEVNULL,
                                   stderr=subprocess.DEVNULL)
         try:
             master = rosgraph.Master("/test")
 
             def recording():
                 subscribers = {t: s for t, s in master.getSystemState()[1]}
-                return all(any("record" in n for n in subscribers.get(t, [])) for t in TOPICS)
+                return all(any("record" in n for n in subscribers.get(t, [])) for t in OUTPUTS)
 
             self.assertTrue(wait_until(recording, 20.0), "rosbag record did not subscribe")
             time.sleep(2.0)  # registered with the master; now let the connections come up
             rospy.wait_for_service(NS + "/sim/unpause", timeout=20.0)
             rospy.ServiceProxy(NS + "/sim/unpause", Empty)()
-            self.assertTrue(wait_until(lambda: clock and clock[-1] >= 30.0, 60.0), "the simulation did not run")
+            end = duration + 1.0
+            self.assertTrue(wait_until(lambda: (diagnostics.get("simulated time [s]") or 0.0) >= end, 4.0 * end),
+                            "the simulation did not run")
             rospy.ServiceProxy(NS + "/sim/pause", Empty)()
+            factor = diagnostics.get("achieved real-time factor")
             time.sleep(2.0)  # let rosbag drain its queues
         finally:
             record.send_signal(signal.SIGINT)
             record.wait(timeout=30)
+        rospy.loginfo("lossless: %g simulated seconds recorded at a factor of about %s", duration, factor)
         with rosbag.Bag(bag) as b:
-            for topic, period in TOPICS.items():
-                stamps = []
+            for topic, period in OUTPUTS.items():
+                stamps = []  # in the order rosbag recorded them
                 for _, m, _ in b.read_messages(topics=[topic]):
-                    stamps.extend([t.header.stamp.to_nsec() for t in m.transforms] if topic == "/tf"
-                                  else [m.header.stamp.to_nsec()])
-                stamps.sort()
-                gaps = [(a, b) for a, b in zip(stamps, stamps[1:]) if b - a != round(period * 1e9)]
-                self.assertGreater(len(stamps), 30.0 / period, "%s: %d messages, from %s to %s; gaps %s" % (
-                    topic, len(stamps), stamps[:1], stamps[-1:], gaps[:8]))
-                self.assertEqual(stamps[0], 0, topic + ": the initial state is missing")
-                gaps = [(a, b) for a, b in zip(stamps, stamps[1:]) if b - a != round(period * 1e9)]
-                self.assertEqual(gaps[:5], [], "%s: %d gaps or duplicates in %d messages" % (topic, len(gaps),
-                                                                                         len(stamps)))
+                    if topic == "/clock":
+                        stamps.append(m.clock.to_nsec())
+                    elif topic == "/tf":
+                        stamps.extend(t.header.stamp.to_nsec() for t in m.transforms)
+                    else:
+                        stamps.append(m.header.stamp.to_nsec())
+                self.assertTrue(stamps, topic + ": nothing recorded")
+                if topic not in ("/clock", "/tf"):  # latched: the initial state reaches a late rosbag
+                    self.assertEqual(stamps[0], 0, topic + ": the initial state is missing")
+                # In stamp order, no duplicate: strictly increasing as recorded.
+                disorder = [(a, b) for a, b in zip(stamps, stamps[1:]) if b <= a]
+                self.assertEqual(disorder[:5], [], "%s: %d stamps out of order or repeated" % (topic, len(disorder)))
+                # Every message of (0, duration]: count = duration x rate (+-1), no gap.
+                window = [t for t in stamps if 0 < t <= round(duration * 1e9)]
+                self.assertLessEqual(abs(len(window) - round(duration / period)), 1,
+                                     "%s: %d messages in %g s, expected %d" % (topic, len(window), duration,
+                                                                               round(duration / period)))
+                gaps = [(a, b) for a, b in zip(window, window[1:]) if b - a != round(period * 1e9)]
+                self.assertEqual(gaps[:5], [], "%s: %d gaps in %d messages" % (topic, len(gaps), len(window)))
 
     def check_suspended(self):
         diagnostics = Diagnostics()

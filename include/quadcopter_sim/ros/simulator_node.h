@@ -17,14 +17,18 @@
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <geometry_msgs/Vector3Stamped.h>
 #include <geometry_msgs/WrenchStamped.h>
+#include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
+#include <sensor_msgs/Imu.h>
 #include <std_srvs/Empty.h>
 #include <tf2_ros/transform_broadcaster.h>
 
 #include "quadcopter_sim/RotorSpeeds.h"
 #include "quadcopter_sim/SetState.h"
 #include "quadcopter_sim/imu_model.h"
+#include "quadcopter_sim/ros/lateness.h"
 #include "quadcopter_sim/ros/node_config.h"
+#include "quadcopter_sim/ros/output_schedule.h"
 #include "quadcopter_sim/simulator.h"
 
 namespace quadcopter_sim
@@ -94,11 +98,46 @@ class SimulatorNode
   void runWallClock();
   void runExternalClock();
   void runLockstep();
+  /// What is published after a step: collected under the lock (the state of exactly
+  /// that step), published outside it.
+  struct Outputs
+  {
+    std::uint64_t step = 0;
+    DueOutputs due;
+    bool odometry_sensor = false;
+    bool markers = false;
+    bool clock = false;
+    State state;
+    ros::Time stamp;
+    sensor_msgs::Imu imu;
+    nav_msgs::Odometry noisy_odom;
+    /// Wall-clock pacing: when the outputs were due; lateness is measured against it.
+    bool has_deadline = false;
+    std::chrono::steady_clock::time_point deadline;
+    bool any() const { return due.any() || odometry_sensor || markers || clock; }
+  };
+
+  /// One physics step (command timeout, disturbance, the step, failure reports).
+  /// Called under the lock.
+  void stepLocked();
   /// One physics step and the outputs due after it.
   void stepAndPublish();
+  /// Collects the outputs due at step `step`, which must be the current step (every
+  /// output at step 0; /clock only when `with_clock`). Called under the lock.
+  void collectOutputsLocked(std::uint64_t step, bool with_clock, Outputs* outputs);
+  void publishOutputs(Outputs* outputs);
   /// Publishes the outputs due at the current step (every output at step 0).
   void publishDue(std::uint64_t step);
   void publishClock(bool force);
+  /// True when some output (or /clock) is due after step `step`.
+  bool isOutputStep(std::uint64_t step) const;
+  /// Wall-clock pacing: the deadline of step `step`. Called under the lock.
+  std::chrono::steady_clock::time_point deadlineLocked(std::uint64_t step) const;
+  /// Wall-clock pacing: integrates the steps whose deadlines have passed, up to (not
+  /// including) the next step with an output due, which the physics thread does. Called
+  /// under the lock by every input before it takes effect, so that an input changes the
+  /// same steps as if the thread had woken for every step.
+  void catchUpLocked();
   void setPaused(bool paused);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
   /// Applies a command under the lock; returns false when it was rejected.
@@ -134,6 +173,15 @@ class SimulatorNode
   ros::Time time_origin_;  ///< ROS time at simulated time 0
   std::uint64_t last_clock_step_ = 0;
   bool clock_published_ = false;
+
+  // Wall-clock pacing: the deadline of step j is schedule_anchor_ + (j -
+  // schedule_anchor_step_) x step_period_. The physics thread sleeps until the next
+  // step with an output due and integrates the steps before it then (catchUpLocked).
+  bool schedule_active_ = false;
+  std::chrono::steady_clock::time_point schedule_anchor_;
+  std::uint64_t schedule_anchor_step_ = 0;
+  double step_period_ = 0.0;  ///< wall time per physics step [s]
+  LatenessHistogram publication_lateness_;  ///< each message's publication against its deadline
 
   ros::Subscriber command_sub_;
   ros::Publisher odom_pub_;
