@@ -2,11 +2,12 @@
 // random walk, turn-on bias and scale-factor error, plus a noisy orientation output)
 // and a noisy odometry sensor (white noise on pose and twist).
 //
-// ROS-free and deterministic: every random number comes from one generator per model,
-// seeded by the caller, so the same random seed gives the same samples. The equations,
-// units and the way to derive the parameters from a datasheet or an Allan plot are in
-// docs/noise.md. The default-constructed parameters are noise-free: the models then
-// return the truth exactly and their covariances are zero.
+// ROS-free and deterministic: every random number comes from a generator per noise
+// source of a model, all seeded from the caller's seed, so the same random seed (and
+// configuration) gives the same samples. The equations, units and the way to derive
+// the parameters from a datasheet or an Allan plot are in docs/noise.md. The
+// default-constructed parameters are noise-free: the models then return the truth
+// exactly and their covariances are zero.
 #pragma once
 
 #include <cstdint>
@@ -21,22 +22,67 @@
 
 namespace quadcopter_sim
 {
-/// Standard normal numbers from std::mt19937_64, by Marsaglia's polar method.
+namespace noise_detail
+{
+/// The layers of the ziggurat under the standard normal density f(x) = exp(-x^2 / 2)
+/// (unnormalised), x >= 0: kLayers layers of equal area. Layer 0 is the rectangle
+/// [0, r] x [0, f(r)] with the tail beyond r; layer i >= 1 spans the heights f(x[i])
+/// to f(x[i + 1]) and the width x[i] (x[1] = r, x[kLayers] = 0, f[kLayers] = 1). The
+/// part |x| < x[i + 1] of a layer lies wholly under the curve.
+struct ZigguratTable
+{
+  static constexpr int kLayers = 256;
+  /// r = x[1], the start of the tail: for 256 layers the value that makes the top
+  /// layer's area equal to the others' (Marsaglia and Tsang 2000).
+  static constexpr double kTailStart = 3.6541528853610088;
+  double x[kLayers + 1];        ///< x[0] = (area of a layer) / f(r): the base layer as one rectangle
+  double f[kLayers + 1];        ///< f(x[i]); f[0] unused
+  double ratio[kLayers];        ///< x[i + 1] / x[i]
+  double layer_area = 0.0;      ///< r f(r) + integral of f from r to infinity
+  double top_layer_area = 0.0;  ///< x[kLayers - 1] (1 - f[kLayers - 1]): equals layer_area (closure)
+};
+
+/// The table, computed on first use (std::exp, std::log, std::sqrt, std::erfc).
+const ZigguratTable& zigguratTable();
+}  // namespace noise_detail
+
+/// Standard normal numbers from std::mt19937_64, by the ziggurat method (Marsaglia and
+/// Tsang, "The ziggurat method for generating random variables", 2000), with 256
+/// layers, with the layer, the sign and the position taken from disjoint bits of one
+/// engine output (so they are independent), and Marsaglia's exact method for the tail.
 ///
-/// Written out instead of std::normal_distribution because the standard fixes the
-/// output of mt19937_64 but not the algorithm of normal_distribution: with it, the same
-/// random seed would give different samples with libstdc++, libc++ and MSVC. Here only
-/// the rounding of std::log may differ between platforms.
+/// 98.5 % of the numbers cost one engine output, a comparison and a multiplication; the
+/// rest (a wedge or the tail) call std::exp or std::log. Written out instead of
+/// std::normal_distribution because the standard fixes the output of mt19937_64 but
+/// not the algorithm of normal_distribution: with it, the same random seed would give
+/// different samples with libstdc++, libc++ and MSVC. Here only the rounding of
+/// std::exp and std::log (in the table and in the rare paths) may differ between
+/// platforms.
 class GaussianNoise
 {
  public:
-  explicit GaussianNoise(std::uint64_t seed) { reset(seed); }
+  explicit GaussianNoise(std::uint64_t seed = 0) : table_(&noise_detail::zigguratTable()) { reset(seed); }
 
   /// Restarts the sequence: the same seed gives the same numbers again.
   void reset(std::uint64_t seed);
 
   /// The next number, distributed N(0, 1).
-  double next();
+  double next()
+  {
+    for (;;)
+    {
+      // Bits 0-7: the layer; bit 8: the sign; bits 11-63: the position u in [0, 1).
+      const std::uint64_t bits = engine_();
+      const unsigned layer = static_cast<unsigned>(bits & 0xffu);
+      const double sign = kSigns[(bits >> 8) & 1u];
+      const double u = static_cast<double>(bits >> 11) * 0x1.0p-53;
+      if (u < table_->ratio[layer])
+        return sign * (u * table_->x[layer]);  // in the layer's part under the curve
+      double x = 0.0;
+      if (outsideCore(layer, u, &x))
+        return sign * x;
+    }
+  }
 
   /// Three independent N(0, 1) numbers.
   Eigen::Vector3d nextVector()
@@ -48,12 +94,18 @@ class GaussianNoise
   }
 
  private:
+  static constexpr double kSigns[2] = { 1.0, -1.0 };
+
+  /// The rare case of next(): u x[layer] is beyond x[layer + 1]. Writes a number from
+  /// the tail (layer 0), or u x[layer] if the point is under the curve in the wedge,
+  /// and returns true; false when the point is rejected (next() draws again).
+  bool outsideCore(unsigned layer, double u, double* x);
+
   /// Uniform on [0, 1) from the top 53 bits of one engine output.
   double uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
 
+  const noise_detail::ZigguratTable* table_;
   std::mt19937_64 engine_;
-  double spare_ = 0.0;  ///< the polar method makes pairs; the second waits here
-  bool has_spare_ = false;
 };
 
 /// Noise of one three-axis inertial sensor (gyroscope or accelerometer), per axis of
@@ -116,9 +168,11 @@ struct ImuSample
 ///
 /// with w_k, n_k, v independent N(0, 1) per axis and * element-wise (docs/noise.md).
 /// The orientation is exp([d_k]x) R with d_k ~ N(0, diag(orientation_noise^2)) in world
-/// axes. Every sample draws the same count of random numbers whatever is switched on,
-/// so turning one noise source on or off leaves the others' samples unchanged.
-/// measure() allocates no memory.
+/// axes. Each noise source (white noise, bias walk and turn-on bias of each sensor, the
+/// orientation) draws from a generator of its own, seeded from the model's seed; a
+/// source that is zero on every axis draws nothing. So turning one source on or off
+/// leaves the others' samples unchanged, and a noise-free model costs no random
+/// numbers. measure() allocates no memory.
 class ImuModel
 {
  public:
@@ -170,7 +224,25 @@ class ImuModel
   Eigen::Vector3d accelerometer_white_stddev_;  // N_a sqrt(rate)
   Eigen::Vector3d gyroscope_walk_stddev_;       // K_g sqrt(dt)
   Eigen::Vector3d accelerometer_walk_stddev_;   // K_a sqrt(dt)
-  GaussianNoise noise_;
+  /// The noise sources, each with its own generator (see the class comment).
+  enum Source
+  {
+    kGyroscopeWhite,
+    kAccelerometerWhite,
+    kGyroscopeWalk,
+    kAccelerometerWalk,
+    kOrientation,
+    kGyroscopeTurnOn,
+    kAccelerometerTurnOn,
+    kSources
+  };
+  GaussianNoise noise_[kSources];
+  bool enabled_[kSources] = {};  ///< the source's standard deviation is non-zero on some axis
+  /// Three N(0, 1) numbers from `source`, or zeros without drawing when it is off.
+  Eigen::Vector3d draw(Source source)
+  {
+    return enabled_[source] ? noise_[source].nextVector() : Eigen::Vector3d::Zero();
+  }
   std::uint64_t seed_ = 0;
   std::uint64_t sample_count_ = 0;
   Eigen::Vector3d gyroscope_bias_ = Eigen::Vector3d::Zero();
@@ -203,7 +275,9 @@ struct OdometrySample
   Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();       ///< body frame, nu [rad/s]
 };
 
-/// Independent white noise on each sample of position, attitude and velocities.
+/// Independent white noise on each sample of position, attitude and velocities. As in
+/// ImuModel, each of the four sources has a generator of its own and draws nothing
+/// when it is zero.
 class OdometryNoiseModel
 {
  public:
@@ -238,7 +312,20 @@ class OdometryNoiseModel
 
  private:
   OdometryNoiseParameters params_;
-  GaussianNoise noise_;
+  enum Source
+  {
+    kPosition,
+    kAttitude,
+    kLinearVelocity,
+    kAngularVelocity,
+    kSources
+  };
+  GaussianNoise noise_[kSources];
+  bool enabled_[kSources] = {};
+  Eigen::Vector3d draw(Source source)
+  {
+    return enabled_[source] ? noise_[source].nextVector() : Eigen::Vector3d::Zero();
+  }
   std::uint64_t seed_ = 0;
 };
 

@@ -19,6 +19,7 @@ class MotorModel
     , max_speed_(max_speed)
     , decay_half_(time_constant > 0.0 ? std::exp(-0.5 * time_step / time_constant) : 0.0)
     , decay_full_(time_constant > 0.0 ? std::exp(-time_step / time_constant) : 0.0)
+    , inverse_time_constant_(time_constant > 0.0 ? 1.0 / time_constant : 0.0)
   {
   }
 
@@ -41,7 +42,7 @@ class MotorModel
   {
     if (time_constant_ <= 0.0)
       return Eigen::Vector4d::Zero();
-    return (command - speed) / time_constant_;
+    return (command - speed) * inverse_time_constant_;
   }
 
   double timeConstant() const { return time_constant_; }
@@ -52,6 +53,7 @@ class MotorModel
   double max_speed_;
   double decay_half_;
   double decay_full_;
+  double inverse_time_constant_;  // 1 / tau: a multiplication per call instead of a division
 };
 
 }  // namespace quadcopter_sim

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include "quadcopter_sim/motor_model.h"
+#include "quadcopter_sim/newton_euler.h"
 #include "quadcopter_sim/parameters.h"
 #include "quadcopter_sim/state.h"
 
@@ -77,8 +78,8 @@ class Simulator
   /// Accelerometer reading R^T (d^2 xi/dt^2 + g e_z), body frame [m/s^2].
   Eigen::Vector3d specificForce() const;
 
-  /// True while the vehicle touches the ground plane.
-  bool inContact() const;
+  /// True while the vehicle touches the ground plane. Inline: every step asks.
+  bool inContact() const { return params_.ground_enabled && state_.position.z() <= params_.ground_height; }
   /// True while the ground holds the vehicle: in contact, not moving up, and the
   /// thrust (with any external force) too small to lift it.
   bool resting() const;
@@ -100,6 +101,12 @@ class Simulator
   Parameters params_;
   SimulatorOptions options_;
   MotorModel motor_;
+  NewtonEulerModel::Coefficients newton_euler_coefficients_;  ///< of params_, made once
+  /// With ideal motors: the rotors' wrench of the command and the Newton-Euler forces
+  /// of it and of the disturbance, valid until setCommand() or setDisturbance().
+  RotorWrench ideal_wrench_;
+  NewtonEulerModel::Forces ideal_forces_;
+  bool ideal_forces_valid_ = false;
   State state_;
   Eigen::Vector4d command_ = Eigen::Vector4d::Zero();
   Disturbance disturbance_;

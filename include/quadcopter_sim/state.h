@@ -21,7 +21,17 @@ struct State
   Eigen::Vector3d bodyVelocity() const { return orientation.conjugate() * velocity; }
 
   /// True when every component is finite and the quaternion has unit norm (1e-9).
-  bool isValid() const;
+  /// Inline: the simulator checks every step. x - x is 0 for a finite x and NaN for an
+  /// infinite or NaN one, so one sum of such differences tests all 17 components, and
+  /// |q|^2 is compared with (1 -+ 1e-9)^2 instead of taking the square root.
+  bool isValid() const
+  {
+    const double zero = (position - position).sum() + (velocity - velocity).sum() +
+                        (orientation.coeffs() - orientation.coeffs()).sum() + (body_rates - body_rates).sum() +
+                        (rotor_speeds - rotor_speeds).sum();
+    const double norm2 = orientation.squaredNorm();
+    return zero == 0.0 && norm2 > (1.0 - 1e-9) * (1.0 - 1e-9) && norm2 < (1.0 + 1e-9) * (1.0 + 1e-9);
+  }
 };
 
 /// External influences that are not part of the seed's model (wind, pushes).

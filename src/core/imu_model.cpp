@@ -29,6 +29,20 @@ std::uint64_t mixSeed(std::uint64_t x)
   return x ^ (x >> 31);
 }
 
+/// The seed of noise source `source` of a model: the model's mixed seed plus the
+/// source's index (GaussianNoise::reset() mixes it again, so the sources' sequences
+/// are unrelated).
+std::uint64_t sourceSeed(std::uint64_t model_seed, int source)
+{
+  return mixSeed(model_seed) + static_cast<std::uint64_t>(source);
+}
+
+/// True when the standard deviation of a source is non-zero on some axis.
+bool isOn(const Eigen::Vector3d& stddev)
+{
+  return !stddev.isZero(0.0);
+}
+
 std::string show(double value)
 {
   std::ostringstream out;
@@ -125,35 +139,78 @@ void throwIfInvalid(const std::vector<ParameterProblem>& problems, const char* w
 }  // namespace
 
 // ---------------------------------------------------------------------------
+namespace noise_detail
+{
+namespace
+{
+ZigguratTable makeZigguratTable()
+{
+  constexpr int n = ZigguratTable::kLayers;
+  const double r = ZigguratTable::kTailStart;
+  ZigguratTable t {};
+  const double f_r = std::exp(-0.5 * r * r);
+  // The area of every layer: the base rectangle r f(r) plus the tail beyond r,
+  // integral of exp(-x^2 / 2) from r to infinity = sqrt(pi / 2) erfc(r / sqrt(2)).
+  t.layer_area = r * f_r + std::sqrt(0.5 * std::acos(-1.0)) * std::erfc(r / std::sqrt(2.0));
+  t.x[0] = t.layer_area / f_r;
+  t.x[1] = r;
+  t.f[1] = f_r;
+  // Layer i has the area x[i] (f[i + 1] - f[i]): each next edge from the one below.
+  for (int i = 1; i < n - 1; ++i)
+  {
+    t.f[i + 1] = t.f[i] + t.layer_area / t.x[i];
+    t.x[i + 1] = std::sqrt(-2.0 * std::log(t.f[i + 1]));
+  }
+  t.x[n] = 0.0;
+  t.f[n] = 1.0;
+  t.top_layer_area = t.x[n - 1] * (1.0 - t.f[n - 1]);
+  for (int i = 0; i < n; ++i)
+    t.ratio[i] = t.x[i + 1] / t.x[i];
+  return t;
+}
+}  // namespace
+
+const ZigguratTable& zigguratTable()
+{
+  static const ZigguratTable table = makeZigguratTable();
+  return table;
+}
+}  // namespace noise_detail
+
 void GaussianNoise::reset(std::uint64_t seed)
 {
   engine_.seed(mixSeed(seed));
-  spare_ = 0.0;
-  has_spare_ = false;
 }
 
-double GaussianNoise::next()
+bool GaussianNoise::outsideCore(unsigned layer, double u, double* x)
 {
-  if (has_spare_)
+  const noise_detail::ZigguratTable& t = *table_;
+  if (layer == 0)
   {
-    has_spare_ = false;
-    return spare_;
+    // The base layer beyond r stands for the tail x > r. Marsaglia's method (1964),
+    // exact: a = -ln(U1) / r, b = -ln(U2) until 2 b > a^2; then r + a is distributed as
+    // the normal tail. 1 - uniform() is in (0, 1], so the logarithms are finite.
+    const double r = noise_detail::ZigguratTable::kTailStart;
+    double a = 0.0;
+    double b = 0.0;
+    do
+    {
+      a = -std::log(1.0 - uniform()) / r;
+      b = -std::log(1.0 - uniform());
+    } while (2.0 * b <= a * a);
+    *x = r + a;
+    return true;
   }
-  // Marsaglia's polar method: a point uniform in the unit disc gives two independent
-  // standard normals (exact, no tail truncation beyond double precision).
-  double u = 0.0;
-  double v = 0.0;
-  double s = 0.0;
-  do
+  // A wedge: the point (u x[layer], y) with y uniform between the layer's lower and
+  // upper edge is accepted when it lies under the curve.
+  const double candidate = u * t.x[layer];
+  const double y = t.f[layer] + uniform() * (t.f[layer + 1] - t.f[layer]);
+  if (y < std::exp(-0.5 * candidate * candidate))
   {
-    u = 2.0 * uniform() - 1.0;
-    v = 2.0 * uniform() - 1.0;
-    s = u * u + v * v;
-  } while (s >= 1.0 || s == 0.0);
-  const double factor = std::sqrt(-2.0 * std::log(s) / s);
-  spare_ = v * factor;
-  has_spare_ = true;
-  return u * factor;
+    *x = candidate;
+    return true;
+  }
+  return false;
 }
 
 // ---------------------------------------------------------------------------
@@ -179,7 +236,7 @@ bool ImuNoiseParameters::isNoiseFree() const
 
 // ---------------------------------------------------------------------------
 ImuModel::ImuModel(const ImuNoiseParameters& params, double rate_hz, std::uint64_t seed)
-  : params_(params), rate_(rate_hz), period_(1.0 / rate_hz), noise_(0)
+  : params_(params), rate_(rate_hz), period_(1.0 / rate_hz)
 {
   std::vector<ParameterProblem> problems = params.validate();
   if (!std::isfinite(rate_hz) || rate_hz <= 0.0)
@@ -195,6 +252,13 @@ ImuModel::ImuModel(const ImuNoiseParameters& params, double rate_hz, std::uint64
   accelerometer_white_stddev_ = params_.accelerometer.noise_density * sqrt_rate;
   gyroscope_walk_stddev_ = params_.gyroscope.bias_random_walk * sqrt_period;
   accelerometer_walk_stddev_ = params_.accelerometer.bias_random_walk * sqrt_period;
+  enabled_[kGyroscopeWhite] = isOn(gyroscope_white_stddev_);
+  enabled_[kAccelerometerWhite] = isOn(accelerometer_white_stddev_);
+  enabled_[kGyroscopeWalk] = isOn(gyroscope_walk_stddev_);
+  enabled_[kAccelerometerWalk] = isOn(accelerometer_walk_stddev_);
+  enabled_[kOrientation] = isOn(params_.orientation_noise);
+  enabled_[kGyroscopeTurnOn] = isOn(params_.gyroscope.turn_on_bias_stddev);
+  enabled_[kAccelerometerTurnOn] = isOn(params_.accelerometer.turn_on_bias_stddev);
   reset(seed);
 }
 
@@ -202,11 +266,10 @@ void ImuModel::reset(std::uint64_t seed)
 {
   seed_ = seed;
   sample_count_ = 0;
-  noise_.reset(seed ^ kImuStream);
-  // Drawn even when the standard deviations are zero, so that the sample sequence
-  // does not depend on whether a turn-on bias is configured.
-  const Eigen::Vector3d gyroscope_draw = noise_.nextVector();
-  const Eigen::Vector3d accelerometer_draw = noise_.nextVector();
+  for (int source = 0; source < kSources; ++source)
+    noise_[source].reset(sourceSeed(seed ^ kImuStream, source));
+  const Eigen::Vector3d gyroscope_draw = draw(kGyroscopeTurnOn);
+  const Eigen::Vector3d accelerometer_draw = draw(kAccelerometerTurnOn);
   gyroscope_bias_ = params_.gyroscope.turn_on_bias + params_.gyroscope.turn_on_bias_stddev.cwiseProduct(gyroscope_draw);
   accelerometer_bias_ =
       params_.accelerometer.turn_on_bias + params_.accelerometer.turn_on_bias_stddev.cwiseProduct(accelerometer_draw);
@@ -215,12 +278,12 @@ void ImuModel::reset(std::uint64_t seed)
 ImuSample ImuModel::measure(const Eigen::Vector3d& true_rate, const Eigen::Vector3d& true_specific_force,
                             const Eigen::Quaterniond& true_orientation)
 {
-  // A fixed order and count of draws per sample (15 numbers), whatever is enabled.
-  const Eigen::Vector3d gyroscope_white = noise_.nextVector();
-  const Eigen::Vector3d accelerometer_white = noise_.nextVector();
-  const Eigen::Vector3d gyroscope_walk = noise_.nextVector();
-  const Eigen::Vector3d accelerometer_walk = noise_.nextVector();
-  const Eigen::Vector3d orientation_draw = noise_.nextVector();
+  // Three numbers from each source that is on, zeros from the others.
+  const Eigen::Vector3d gyroscope_white = draw(kGyroscopeWhite);
+  const Eigen::Vector3d accelerometer_white = draw(kAccelerometerWhite);
+  const Eigen::Vector3d gyroscope_walk = draw(kGyroscopeWalk);
+  const Eigen::Vector3d accelerometer_walk = draw(kAccelerometerWalk);
+  const Eigen::Vector3d orientation_draw = draw(kOrientation);
 
   // The bias walks over the period that ends at this sample, then the sample is taken.
   gyroscope_bias_ += gyroscope_walk_stddev_.cwiseProduct(gyroscope_walk);
@@ -271,17 +334,21 @@ bool OdometryNoiseParameters::isNoiseFree() const
          angular_velocity_noise.isZero(0.0);
 }
 
-OdometryNoiseModel::OdometryNoiseModel(const OdometryNoiseParameters& params, std::uint64_t seed)
-  : params_(params), noise_(0)
+OdometryNoiseModel::OdometryNoiseModel(const OdometryNoiseParameters& params, std::uint64_t seed) : params_(params)
 {
   throwIfInvalid(params.validate(), "OdometryNoiseModel");
+  enabled_[kPosition] = isOn(params_.position_noise);
+  enabled_[kAttitude] = isOn(params_.attitude_noise);
+  enabled_[kLinearVelocity] = isOn(params_.linear_velocity_noise);
+  enabled_[kAngularVelocity] = isOn(params_.angular_velocity_noise);
   reset(seed);
 }
 
 void OdometryNoiseModel::reset(std::uint64_t seed)
 {
   seed_ = seed;
-  noise_.reset(seed ^ kOdometryStream);
+  for (int source = 0; source < kSources; ++source)
+    noise_[source].reset(sourceSeed(seed ^ kOdometryStream, source));
 }
 
 OdometrySample OdometryNoiseModel::measure(const Eigen::Vector3d& true_position,
@@ -289,10 +356,10 @@ OdometrySample OdometryNoiseModel::measure(const Eigen::Vector3d& true_position,
                                            const Eigen::Vector3d& true_body_linear_velocity,
                                            const Eigen::Vector3d& true_body_angular_velocity)
 {
-  const Eigen::Vector3d position_draw = noise_.nextVector();
-  const Eigen::Vector3d attitude_draw = noise_.nextVector();
-  const Eigen::Vector3d linear_draw = noise_.nextVector();
-  const Eigen::Vector3d angular_draw = noise_.nextVector();
+  const Eigen::Vector3d position_draw = draw(kPosition);
+  const Eigen::Vector3d attitude_draw = draw(kAttitude);
+  const Eigen::Vector3d linear_draw = draw(kLinearVelocity);
+  const Eigen::Vector3d angular_draw = draw(kAngularVelocity);
 
   OdometrySample sample;
   sample.position = true_position + params_.position_noise.cwiseProduct(position_draw);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -42,6 +43,7 @@ Simulator::Simulator(const Parameters& params, const SimulatorOptions& options)
   : params_(validated(params, options))
   , options_(options)
   , motor_(params.motor_time_constant, params.max_rotor_speed, options.time_step)
+  , newton_euler_coefficients_(params_)
 {
   state_.position.z() = params_.ground_enabled ? params_.ground_height : 0.0;
 }
@@ -51,6 +53,7 @@ CommandStatus Simulator::setCommand(const Eigen::Vector4d& rotor_speeds)
   if (!rotor_speeds.allFinite() || (rotor_speeds.array() < 0.0).any())
     return CommandStatus::kRejected;
   command_ = motor_.saturate(rotor_speeds);
+  ideal_forces_valid_ = false;
   return command_ == rotor_speeds ? CommandStatus::kAccepted : CommandStatus::kClamped;
 }
 
@@ -60,6 +63,7 @@ bool Simulator::setDisturbance(const Disturbance& disturbance)
       !disturbance.torque_body.allFinite())
     return false;
   disturbance_ = disturbance;
+  ideal_forces_valid_ = false;
   return true;
 }
 
@@ -73,11 +77,6 @@ bool Simulator::setState(const State& state)
   state_.orientation.normalize();
   state_.rotor_speeds = motor_.saturate(state.rotor_speeds);
   return true;
-}
-
-bool Simulator::inContact() const
-{
-  return params_.ground_enabled && state_.position.z() <= params_.ground_height;
 }
 
 bool Simulator::resting() const
@@ -118,48 +117,107 @@ Eigen::Vector3d Simulator::specificForce() const
   return quadcopter_sim::specificForce(params_, state_.orientation, linearAcceleration());
 }
 
+namespace
+{
+/// Classical RK4 on the model's vector x (the Euler-Lagrange model), with the rotors'
+/// wrench f0 at the start, f_half at the midpoint and f_full at the end of the step.
+/// `ideal_forces` (used by the Newton-Euler overload only) is non-null with ideal
+/// motors, where the three wrenches are the same.
+template <class Model>
+void rk4Step(const Model& model, const State& start, double h, const RotorWrench& f0, const RotorWrench& f_half,
+             const RotorWrench& f_full, const NewtonEulerModel::Forces* /*ideal_forces*/, bool rest, State* next)
+{
+  using Vector = typename Model::Vector;
+  const Vector x0 = model.pack(start);
+  const Vector k1 = model.derivative(x0, f0, rest);
+  const Vector k2 = model.derivative(x0 + (0.5 * h) * k1, f_half, rest);
+  const Vector k3 = model.derivative(x0 + (0.5 * h) * k2, f_half, rest);
+  const Vector k4 = model.derivative(x0 + h * k3, f_full, rest);
+  model.unpack(x0 + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4), next);
+}
+
+/// The same for Newton-Euler, by its written-out step, with the stage forces of
+/// `ideal_forces` (kept by the simulator while the command and the disturbance stay the
+/// same) or made once per distinct wrench.
+void rk4Step(const NewtonEulerModel& model, const State& start, double h, const RotorWrench& f0,
+             const RotorWrench& f_half, const RotorWrench& f_full, const NewtonEulerModel::Forces* ideal_forces,
+             bool rest, State* next)
+{
+  if (ideal_forces != nullptr)
+  {
+    model.rk4Step(start, h, *ideal_forces, *ideal_forces, *ideal_forces, rest, next);
+  }
+  else
+  {
+    const NewtonEulerModel::Forces forces0 = model.forces(f0);
+    const NewtonEulerModel::Forces forces_half = model.forces(f_half);
+    const NewtonEulerModel::Forces forces_full = model.forces(f_full);
+    model.rk4Step(start, h, forces0, forces_half, forces_full, rest, next);
+  }
+  // Normalise the quaternion exactly (as NewtonEulerModel::unpack()). A squared norm
+  // that is zero, subnormal, infinite or NaN leaves a non-finite or non-unit quaternion
+  // for the validity check of the caller, which then discards the step.
+  Eigen::Vector4d& q = next->orientation.coeffs();
+  const double norm2 = q.squaredNorm();
+  if (norm2 >= std::numeric_limits<double>::min() && norm2 <= std::numeric_limits<double>::max())
+    q *= 1.0 / std::sqrt(norm2);
+  else
+    q.setConstant(std::numeric_limits<double>::quiet_NaN());
+}
+}  // namespace
+
 template <class Model>
 void Simulator::integrate(const Model& model)
 {
-  using Vector = typename Model::Vector;
   const double h = options_.time_step;
   const bool rest = resting();
-  State start = state_;
+  State held;  // only used when resting (no copy of the state otherwise)
   if (rest)
   {
     // Held by the ground: no sliding, no spinning, no sinking.
-    start.velocity.setZero();
-    start.body_rates.setZero();
+    held = state_;
+    held.velocity.setZero();
+    held.body_rates.setZero();
   }
-  const Vector x0 = model.pack(start);
+  const State& start = rest ? held : state_;
   const Eigen::Vector4d& c = command_;
-  const Eigen::Vector4d w0 = motor_.speedAt(0, start.rotor_speeds, c);
-  Vector x1;
+  State next = start;
   if (options_.integrator == IntegratorType::kRk4)
   {
     // Classical RK4; the rotor speeds follow the exact solution of the motor lag at
     // each stage's time (0, h/2, h/2, h), so the lag is integrated exactly.
-    const Eigen::Vector4d w_half = motor_.speedAt(1, start.rotor_speeds, c);
-    const Eigen::Vector4d w_full = motor_.speedAt(2, start.rotor_speeds, c);
-    // The rotors' wrench of each distinct stage time; with ideal motors the speeds are
-    // the command at every stage, so one wrench serves all four stages.
-    const RotorWrench f0 = rotorWrench(params_, w0, motor_.acceleration(w0, c));
-    const bool ideal = motor_.timeConstant() <= 0.0;
-    const RotorWrench f_half = ideal ? f0 : rotorWrench(params_, w_half, motor_.acceleration(w_half, c));
-    const RotorWrench f_full = ideal ? f0 : rotorWrench(params_, w_full, motor_.acceleration(w_full, c));
-    const Vector k1 = model.derivative(x0, f0, rest);
-    const Vector k2 = model.derivative(x0 + (0.5 * h) * k1, f_half, rest);
-    const Vector k3 = model.derivative(x0 + (0.5 * h) * k2, f_half, rest);
-    const Vector k4 = model.derivative(x0 + h * k3, f_full, rest);
-    x1 = x0 + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    if (motor_.timeConstant() <= 0.0)
+    {
+      // Ideal motors: the speeds are the command at every stage, so one wrench serves
+      // all four stages, and it stays the same from step to step until the command or
+      // the disturbance changes (setCommand() and setDisturbance() clear the cache).
+      if (!ideal_forces_valid_)
+      {
+        ideal_wrench_ = rotorWrench(params_, c, Eigen::Vector4d::Zero());
+        ideal_forces_ = NewtonEulerModel { params_, disturbance_, &newton_euler_coefficients_ }.forces(ideal_wrench_);
+        ideal_forces_valid_ = true;
+      }
+      rk4Step(model, start, h, ideal_wrench_, ideal_wrench_, ideal_wrench_, &ideal_forces_, rest, &next);
+    }
+    else
+    {
+      // The rotors' wrench of each distinct stage time.
+      const Eigen::Vector4d w0 = motor_.speedAt(0, start.rotor_speeds, c);
+      const Eigen::Vector4d w_half = motor_.speedAt(1, start.rotor_speeds, c);
+      const Eigen::Vector4d w_full = motor_.speedAt(2, start.rotor_speeds, c);
+      const RotorWrench f0 = rotorWrench(params_, w0, motor_.acceleration(w0, c));
+      const RotorWrench f_half = rotorWrench(params_, w_half, motor_.acceleration(w_half, c));
+      const RotorWrench f_full = rotorWrench(params_, w_full, motor_.acceleration(w_full, c));
+      rk4Step(model, start, h, f0, f_half, f_full, nullptr, rest, &next);
+    }
   }
   else
   {
-    x1 = x0 + h * model.derivative(x0, w0, motor_.acceleration(w0, c), rest);
+    using Vector = typename Model::Vector;
+    const Vector x0 = model.pack(start);
+    const Eigen::Vector4d w0 = motor_.speedAt(0, start.rotor_speeds, c);
+    model.unpack(x0 + h * model.derivative(x0, w0, motor_.acceleration(w0, c), rest), &next);
   }
-
-  State next = start;
-  model.unpack(x1, &next);
   next.rotor_speeds = motor_.speedAt(2, start.rotor_speeds, c);
 
   if (params_.ground_enabled && next.position.z() < params_.ground_height)
@@ -188,7 +246,7 @@ void Simulator::step()
   switch (options_.model)
   {
     case DynamicsModel::kNewtonEuler:
-      integrate(NewtonEulerModel { params_, disturbance_ });
+      integrate(NewtonEulerModel { params_, disturbance_, &newton_euler_coefficients_ });
       break;
     case DynamicsModel::kEulerLagrange:
       stepEulerLagrange();
@@ -231,7 +289,7 @@ void Simulator::stepEulerLagrange()
   if (singular)
   {
     ++singular_steps_;
-    integrate(NewtonEulerModel { params_, disturbance_ });
+    integrate(NewtonEulerModel { params_, disturbance_, &newton_euler_coefficients_ });
     return;
   }
   const std::uint64_t failures = numerical_failures_;
@@ -242,7 +300,7 @@ void Simulator::stepEulerLagrange()
   // quaternion, so that a state the Euler angles cannot handle never stalls the
   // simulation. Counted as a singular step when Newton-Euler succeeds.
   numerical_failures_ = failures;
-  integrate(NewtonEulerModel { params_, disturbance_ });
+  integrate(NewtonEulerModel { params_, disturbance_, &newton_euler_coefficients_ });
   if (numerical_failures_ == failures)
     ++singular_steps_;
 }

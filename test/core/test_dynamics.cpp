@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "quadcopter_sim/dynamics.h"
+#include "quadcopter_sim/newton_euler.h"
 #include "quadcopter_sim/simulator.h"
 #include "test_util.h"
 
@@ -159,6 +160,82 @@ TEST(Dynamics, SpecificForce)
   const Eigen::Vector3d rest = specificForce(p, q, Eigen::Vector3d::Zero());
   EXPECT_LT((rest - q.conjugate() * Eigen::Vector3d(0, 0, p.gravity)).norm(), kRoundOff);
   EXPECT_NEAR(rest.norm(), p.gravity, kRoundOff);
+}
+
+TEST(Dynamics, NewtonEulerWrittenOutRk4IsRk4OnTheStateVector)
+{
+  // NewtonEulerModel::rk4Step() is RK4 written out without the position's stage values
+  // (the position enters no force). It must be classical RK4 on x = pack() with
+  // derivative(): compared here to round-off, with three different stage wrenches (as
+  // with motor lag), wind, external force and torque, an unequal inertia, and resting.
+  std::mt19937 rng(test::kSeed);
+  Parameters p;
+  p.inertia = Eigen::Vector3d(4.0e-3, 5.5e-3, 9.0e-3);
+  const double h = 2e-3;
+  for (int i = 0; i < 200; ++i)
+  {
+    Disturbance d;
+    d.wind_velocity = test::randomVector(&rng, 5.0);
+    d.force_world = test::randomVector(&rng, 1.0);
+    d.torque_body = test::randomVector(&rng, 0.01);
+    State s;
+    s.position = test::randomVector(&rng, 10.0);
+    s.velocity = test::randomVector(&rng, 5.0);
+    s.orientation = test::randomQuaternion(&rng);
+    s.body_rates = test::randomVector(&rng, 3.0);
+    const bool resting = i % 10 == 0;
+    if (resting)
+    {
+      s.velocity.setZero();
+      s.body_rates.setZero();
+    }
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    RotorWrench w[3];
+    for (RotorWrench& wrench : w)
+    {
+      const Eigen::Vector4d speeds(600.0 + 100.0 * unit(rng), 600.0 + 100.0 * unit(rng), 600.0 + 100.0 * unit(rng),
+                                   600.0 + 100.0 * unit(rng));
+      const Eigen::Vector4d accelerations(1e3 * unit(rng), 1e3 * unit(rng), 1e3 * unit(rng), 1e3 * unit(rng));
+      wrench = rotorWrench(p, speeds, accelerations);
+    }
+    const NewtonEulerModel model { p, d };
+    using Vector = NewtonEulerModel::Vector;
+    const Vector x0 = NewtonEulerModel::pack(s);
+    const Vector k1 = model.derivative(x0, w[0], resting);
+    const Vector k2 = model.derivative(x0 + (0.5 * h) * k1, w[1], resting);
+    const Vector k3 = model.derivative(x0 + (0.5 * h) * k2, w[1], resting);
+    const Vector k4 = model.derivative(x0 + h * k3, w[2], resting);
+    const Vector expected = x0 + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+
+    State next = s;
+    model.rk4Step(s, h, model.forces(w[0]), model.forces(w[1]), model.forces(w[2]), resting, &next);
+    const Vector got = NewtonEulerModel::pack(next);
+    ASSERT_LT((got - expected).cwiseAbs().maxCoeff(), kRoundOff * (1.0 + expected.cwiseAbs().maxCoeff())) << i;
+    if (resting)
+    {
+      EXPECT_EQ(next.velocity, Eigen::Vector3d::Zero());
+      EXPECT_EQ(next.body_rates, Eigen::Vector3d::Zero());
+      EXPECT_EQ(next.position, s.position);
+    }
+  }
+}
+
+TEST(Dynamics, NewtonEulerForcesWithCachedCoefficientsAreTheSame)
+{
+  // The simulator keeps NewtonEulerModel::Coefficients; forces() without them makes
+  // them on the spot. The results must be identical.
+  Parameters p;
+  p.inertia = Eigen::Vector3d(4.0e-3, 5.5e-3, 9.0e-3);
+  Disturbance d;
+  d.wind_velocity = Eigen::Vector3d(1.0, -2.0, 0.5);
+  d.force_world = Eigen::Vector3d(0.1, 0.2, -0.3);
+  d.torque_body = Eigen::Vector3d(1e-3, -2e-3, 3e-3);
+  const NewtonEulerModel::Coefficients coefficients(p);
+  const NewtonEulerModel plain { p, d };
+  const NewtonEulerModel cached { p, d, &coefficients };
+  const RotorWrench w = rotorWrench(p, Eigen::Vector4d(600.0, 610.0, 590.0, 605.0), Eigen::Vector4d::Zero());
+  const NewtonEulerModel::Vector x = NewtonEulerModel::pack(State());
+  EXPECT_EQ(plain.derivative(x, w, false), cached.derivative(x, w, false));
 }
 
 }  // namespace

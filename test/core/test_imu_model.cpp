@@ -175,6 +175,70 @@ TEST(ImuGaussianNoise, IsStandardNormalAndReproducible)
     EXPECT_EQ(noise.next(), first[i]) << i;
 }
 
+TEST(ImuGaussianNoise, ZigguratTableClosesAndTailsAreNormal)
+{
+  // The ziggurat's top layer must have the area of the others (it does when the tail
+  // start r is right), and the numbers must have normal tails and kurtosis.
+  const noise_detail::ZigguratTable& t = noise_detail::zigguratTable();
+  EXPECT_NEAR(t.top_layer_area / t.layer_area, 1.0, 1e-9);
+  EXPECT_NEAR(t.x[1], noise_detail::ZigguratTable::kTailStart, 0.0);
+  EXPECT_EQ(t.x[noise_detail::ZigguratTable::kLayers], 0.0);
+
+  GaussianNoise noise(kSeed);
+  constexpr int kCount = 2000000;
+  int beyond_three = 0;
+  int beyond_r = 0;
+  double fourth = 0.0;
+  for (int i = 0; i < kCount; ++i)
+  {
+    const double x = noise.next();
+    beyond_three += std::abs(x) > 3.0;
+    beyond_r += std::abs(x) > noise_detail::ZigguratTable::kTailStart;
+    fourth += x * x * x * x;
+  }
+  const double n = kCount;
+  // P(|x| > 3) = 2.6998e-3 (standard error 3.7e-5), P(|x| > r) = 2.5812e-4 (1.1e-5),
+  // E[x^4] = 3 (standard error sqrt(96 / n) = 6.9e-3); bounds are 5 to 6 sigma.
+  EXPECT_NEAR(beyond_three / n, 2.6998e-3, 2.0e-4);
+  EXPECT_NEAR(beyond_r / n, 2.5812e-4, 6.0e-5);
+  EXPECT_NEAR(fourth / n, 3.0, 0.04);
+}
+
+TEST(ImuModel, ZeroSourcesDrawNothingAndSamplesStayReproducible)
+{
+  // Each source has a generator of its own, and one that is zero draws nothing: the
+  // accelerometer's white noise is the same whether the gyroscope's (drawn first) is on
+  // or off, and so are the biases whether the orientation noise is on or off.
+  ImuNoiseParameters accel_only;
+  accel_only.accelerometer.noise_density = Eigen::Vector3d::Constant(2e-3);
+  accel_only.accelerometer.bias_random_walk = Eigen::Vector3d::Constant(1e-3);
+  ImuNoiseParameters more = accel_only;
+  more.gyroscope.noise_density = Eigen::Vector3d::Constant(1e-4);
+  more.gyroscope.turn_on_bias_stddev = Eigen::Vector3d::Constant(0.01);
+  more.orientation_noise = Eigen::Vector3d::Constant(0.01);
+  ImuModel a(accel_only, kImuRate, kSeed);
+  ImuModel b(more, kImuRate, kSeed);
+  ImuModel a_again(accel_only, kImuRate, kSeed);
+  for (int i = 0; i < 500; ++i)
+  {
+    const ImuSample sa = a.measure(Eigen::Vector3d::Zero(), kRestForce, Eigen::Quaterniond::Identity());
+    const ImuSample sb = b.measure(Eigen::Vector3d::Zero(), kRestForce, Eigen::Quaterniond::Identity());
+    ASSERT_EQ(sa.linear_acceleration, sb.linear_acceleration) << i;
+    ASSERT_EQ(sa.accelerometer_bias, sb.accelerometer_bias) << i;
+    // The sources that are off leave the truth exactly.
+    ASSERT_EQ(sa.angular_velocity, Eigen::Vector3d::Zero()) << i;
+    ASSERT_EQ(sa.orientation.coeffs(), Eigen::Quaterniond::Identity().coeffs()) << i;
+    // Same seed and configuration: the same samples, bit for bit.
+    expectSameSample(sa, a_again.measure(Eigen::Vector3d::Zero(), kRestForce, Eigen::Quaterniond::Identity()));
+  }
+  // And after a reset, the same sequence again.
+  a.reset(kSeed);
+  ImuModel fresh(accel_only, kImuRate, kSeed);
+  for (int i = 0; i < 100; ++i)
+    expectSameSample(a.measure(Eigen::Vector3d::Zero(), kRestForce, Eigen::Quaterniond::Identity()),
+                     fresh.measure(Eigen::Vector3d::Zero(), kRestForce, Eigen::Quaterniond::Identity()));
+}
+
 TEST(ImuModel, DefaultsAreNoiseFreeAndValid)
 {
   const ImuNoiseParameters p;

@@ -351,6 +351,58 @@ TEST(Ground, CanBeSwitchedOff)
   EXPECT_FALSE(sim.inContact());
 }
 
+TEST(Input, NewCommandsAndDisturbancesTakeEffectAtTheNextStep)
+{
+  // With ideal motors the simulator keeps the rotors' wrench and the stage forces from
+  // step to step; setCommand() and setDisturbance() must drop them. A simulator that
+  // changes its inputs in flight must agree bit for bit with a fresh one started from
+  // the same state with the new inputs, for both models.
+  for (const DynamicsModel model : { DynamicsModel::kNewtonEuler, DynamicsModel::kEulerLagrange })
+  {
+    Parameters p;
+    SimulatorOptions options;
+    options.model = model;
+    Simulator a(p, options);
+    State s;
+    s.position = Eigen::Vector3d(0.0, 0.0, 10.0);
+    s.orientation = quaternionFromEuler(Eigen::Vector3d(0.1, -0.2, 0.3));
+    s.body_rates = Eigen::Vector3d(0.2, -0.1, 0.05);
+    ASSERT_TRUE(a.setState(s));
+    const double hover = p.hoverRotorSpeed();
+    a.setCommand(Eigen::Vector4d(hover + 5.0, hover, hover - 5.0, hover));
+    for (int i = 0; i < 50; ++i)
+      a.step();
+    Disturbance d;
+    d.wind_velocity = Eigen::Vector3d(2.0, -1.0, 0.0);
+    d.force_world = Eigen::Vector3d(0.1, 0.0, -0.2);
+    d.torque_body = Eigen::Vector3d(0.0, 1e-3, -2e-3);
+    const Eigen::Vector4d command(hover, hover + 3.0, hover, hover - 3.0);
+    EXPECT_EQ(a.setCommand(-command), CommandStatus::kRejected);  // rejected: changes nothing
+    Simulator b(p, options);
+    ASSERT_TRUE(b.setState(a.state()));
+    for (Simulator* sim : { &a, &b })
+    {
+      sim->setCommand(command);
+      ASSERT_TRUE(sim->setDisturbance(d));
+    }
+    for (int i = 0; i < 50; ++i)
+    {
+      a.step();
+      b.step();
+      if (i == 20)
+      {
+        d.wind_velocity.x() = -3.0;
+        a.setDisturbance(d);
+        b.setDisturbance(d);
+      }
+    }
+    EXPECT_EQ(a.state().position, b.state().position) << toString(model);
+    EXPECT_EQ(a.state().velocity, b.state().velocity) << toString(model);
+    EXPECT_EQ(a.state().orientation.coeffs(), b.state().orientation.coeffs()) << toString(model);
+    EXPECT_EQ(a.state().body_rates, b.state().body_rates) << toString(model);
+  }
+}
+
 TEST(Input, CommandsAreRejectedOrClamped)
 {
   Parameters p;
