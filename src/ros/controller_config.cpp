@@ -4,6 +4,8 @@
 #include <set>
 #include <sstream>
 
+#include "quadcopter_sim/ros/parameter_tree.h"
+
 namespace quadcopter_sim
 {
 namespace ros_layer
@@ -17,22 +19,9 @@ std::string withSlash(const std::string& ns)
   return ns.empty() || ns.back() != '/' ? ns + "/" : ns;
 }
 
-/// The value at `key` ("a/b" walks into maps), or nullptr when it is absent.
 const XmlRpcValue* find(const XmlRpcValue& tree, const std::string& key)
 {
-  const XmlRpcValue* node = &tree;
-  std::string::size_type start = 0;
-  while (true)
-  {
-    const std::string::size_type slash = key.find('/', start);
-    const std::string part = key.substr(start, slash == std::string::npos ? std::string::npos : slash - start);
-    if (node->getType() != XmlRpcValue::TypeStruct || !node->hasMember(part))
-      return nullptr;
-    node = &(*node)[part];
-    if (slash == std::string::npos)
-      return node;
-    start = slash + 1;
-  }
+  return findParameter(tree, key);
 }
 
 /// Reads the number at `key` into `out` (integers accepted); records a problem
@@ -47,12 +36,7 @@ void readNumber(const XmlRpcValue& tree, const std::string& ns, const std::strin
         { withSlash(ns) + key, std::string("is missing (a number [") + unit + "]; see " + where + ")" });
     return;
   }
-  XmlRpcValue copy(*value);
-  if (copy.getType() == XmlRpcValue::TypeInt)
-    *out = static_cast<int>(copy);
-  else if (copy.getType() == XmlRpcValue::TypeDouble)
-    *out = static_cast<double>(copy);
-  else
+  if (!parameterToNumber(*value, out))
     problems->push_back({ withSlash(ns) + key, std::string("must be a number [") + unit + "]" });
 }
 

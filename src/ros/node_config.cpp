@@ -5,6 +5,7 @@
 #include <set>
 #include <sstream>
 
+#include "quadcopter_sim/ros/parameter_tree.h"
 #include "quadcopter_sim/rotation.h"
 
 namespace quadcopter_sim
@@ -59,24 +60,7 @@ class Reader
   void problem(const std::string& key, const std::string& reason) { problems_->push_back({ resolve(key), reason }); }
 
   /// The value at `key` ("a/b" walks into maps), or nullptr when it is absent.
-  const XmlRpcValue* find(const std::string& key) const
-  {
-    if (tree_.getType() != XmlRpcValue::TypeStruct)
-      return nullptr;
-    const XmlRpcValue* node = &tree_;
-    std::string::size_type start = 0;
-    while (true)
-    {
-      const std::string::size_type slash = key.find('/', start);
-      const std::string part = key.substr(start, slash == std::string::npos ? std::string::npos : slash - start);
-      if (node->getType() != XmlRpcValue::TypeStruct || !node->hasMember(part))
-        return nullptr;
-      node = &(*node)[part];
-      if (slash == std::string::npos)
-        return node;
-      start = slash + 1;
-    }
-  }
+  const XmlRpcValue* find(const std::string& key) const { return findParameter(tree_, key); }
 
   /// Reads a number (integers accepted). Missing and `required`: a problem.
   bool number(const std::string& key, const char* unit, double* out, bool required = true)
@@ -172,17 +156,7 @@ class Reader
   }
 
  private:
-  static bool toNumber(const XmlRpcValue& value, double* out)
-  {
-    XmlRpcValue copy(value);
-    if (copy.getType() == XmlRpcValue::TypeInt)
-      *out = static_cast<int>(copy);
-    else if (copy.getType() == XmlRpcValue::TypeDouble)
-      *out = static_cast<double>(copy);
-    else
-      return false;
-    return true;
-  }
+  static bool toNumber(const XmlRpcValue& value, double* out) { return parameterToNumber(value, out); }
 
   const XmlRpcValue& tree_;
   std::string ns_;
