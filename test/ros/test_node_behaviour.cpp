@@ -18,6 +18,7 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include "quadcopter_sim/RotorSpeeds.h"
+#include "ros_test_util.h"
 
 namespace
 {
@@ -60,16 +61,7 @@ class NodeTest : public ::testing::Test
   /// Spins until `done` or the wall-clock deadline; true when done.
   bool waitFor(const std::function<bool()>& done, double timeout)
   {
-    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(timeout);
-    while (ros::ok() && ros::WallTime::now() < deadline)
-    {
-      ros::spinOnce();
-      if (done())
-        return true;
-      ros::WallDuration(0.001).sleep();
-    }
-    ros::spinOnce();
-    return done();
+    return quadcopter_sim_test::waitFor(done, timeout);
   }
 
   /// Waits until odometry stamped `seconds` of simulated time after the latest one arrived.

@@ -26,6 +26,7 @@
 #include <xmlrpcpp/XmlRpcClient.h>
 
 #include "quadcopter_sim/RotorSpeeds.h"
+#include "ros_test_util.h"
 #include "quadcopter_sim/SetState.h"
 
 namespace
@@ -101,16 +102,7 @@ class ReliabilityTest : public ::testing::Test
 
   bool waitFor(const std::function<bool()>& done, double timeout)
   {
-    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(timeout);
-    while (ros::ok() && ros::WallTime::now() < deadline)
-    {
-      ros::spinOnce();
-      if (done())
-        return true;
-      ros::WallDuration(0.001).sleep();
-    }
-    ros::spinOnce();
-    return done();
+    return quadcopter_sim_test::waitFor(done, timeout);
   }
 
   void spinFor(double seconds)

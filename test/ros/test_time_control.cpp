@@ -17,6 +17,7 @@
 #include <std_srvs/Empty.h>
 
 #include "quadcopter_sim/RotorSpeeds.h"
+#include "ros_test_util.h"
 #include "quadcopter_sim/SetState.h"
 
 namespace
@@ -50,16 +51,7 @@ class TimeTest : public ::testing::Test
 
   bool waitFor(const std::function<bool()>& done, double timeout)
   {
-    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(timeout);
-    while (ros::ok() && ros::WallTime::now() < deadline)
-    {
-      ros::spinOnce();
-      if (done())
-        return true;
-      ros::WallDuration(0.0005).sleep();
-    }
-    ros::spinOnce();
-    return done();
+    return quadcopter_sim_test::waitFor(done, timeout, 0.0005);
   }
 
   void pauseFor(double seconds)
