@@ -108,8 +108,10 @@ add_library(${PROJECT_NAME}_nodelets
 )
 target_link_libraries(${PROJECT_NAME}_nodelets ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
 
-# Offline: commands from a bag or CSV in, outputs into a bag; YAML parameter files.
+# Offline: commands from a bag or CSV in, outputs into a bag (the package's own bag
+# writer or rosbag::Bag); YAML parameter files.
 add_library(${PROJECT_NAME}_offline
+  src/ros/bag_writer.cpp
   src/ros/offline.cpp
   src/ros/yaml_parameters.cpp
 )
@@ -168,6 +170,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_ros_units
     test/core/main.cpp
     test/ros/test_controller_config.cpp
+    test/ros/test_bag_writer.cpp
     test/ros/test_conversions.cpp
     test/ros/test_lateness.cpp
     test/ros/test_markers.cpp

@@ -7,7 +7,6 @@
 #include <vector>
 
 #include <ros/ros.h>
-#include <rosbag/bag.h>
 #include <boost/program_options.hpp>
 
 #include "quadcopter_sim/ros/conversions.h"
@@ -23,7 +22,7 @@ int main(int argc, char** argv)
       "quadcopter_sim_offline: simulate rotor commands from a bag or a CSV schedule and write the outputs to a "
       "bag.\nOptions");
   std::vector<std::string> configs;
-  std::string command_bag, command_topic, csv, output, ns, param_namespace;
+  std::string command_bag, command_topic, csv, output, ns, param_namespace, writer;
   double duration = -1.0, origin = -1.0;
   options.add_options()("help,h", "show this help")(
       "config,c", po::value(&configs),
@@ -38,6 +37,11 @@ int main(int argc, char** argv)
       "namespace,n", po::value(&ns)->default_value("quadcopter"), "namespace of the output topics")(
       "duration,d", po::value(&duration),
       "simulated time to run [s] (default: until the last command plus one odom period)")(
+      "single-thread",
+      "write the bag on the simulating thread instead of a second one (same output; slower "
+      "where two cores are free)")(
+      "writer", po::value(&writer)->default_value("bag_writer"),
+      "bag writer: bag_writer (the package's own, fast) or rosbag (rosbag::Bag; the same file, slower)")(
       "origin", po::value(&origin),
       "ROS time [s] of simulated time 0 (default: the first command's stamp rounded down to a whole second for "
       "bags recorded on a wall clock, 0 otherwise)");
@@ -55,6 +59,8 @@ int main(int argc, char** argv)
       throw po::error("give exactly one of --commands-bag and --commands-csv");
     if (configs.empty() == param_namespace.empty())
       throw po::error("give --config files or --param-namespace");
+    if (writer != "bag_writer" && writer != "rosbag")
+      throw po::error("--writer must be bag_writer or rosbag");
   }
   catch (const po::error& e)
   {
@@ -98,17 +104,16 @@ int main(int argc, char** argv)
     else if (!commands.empty() && commands.front().stamp.sec > 1000000)
       run.origin = ros::Time(commands.front().stamp.sec, 0);  // a wall-clock recording
     run.duration = duration;
+    run.writer_thread = vm.count("single-thread") == 0;
+    run.writer = writer == "rosbag" ? OfflineOptions::Writer::kRosbag : OfflineOptions::Writer::kBagWriter;
     if (duration < 0.0)
     {
       const double last = commands.empty() ? 0.0 : (commands.back().stamp - run.origin).toSec();
       run.duration = std::max(0.0, last) + 1.0 / config.odom_rate;
     }
 
-    rosbag::Bag bag;
-    bag.open(output, rosbag::bagmode::Write);
     const auto start = std::chrono::steady_clock::now();
-    const OfflineSummary summary = runOffline(config, commands, run, &bag);
-    bag.close();
+    const OfflineSummary summary = runOffline(config, commands, run, output);  // opens, writes, closes
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::cout << "quadcopter_sim_offline: " << summary.steps << " steps (" << run.duration << " s simulated) in "
               << wall << " s wall (" << (wall > 0 ? summary.steps / wall : 0.0) << " steps/s); " << summary.messages

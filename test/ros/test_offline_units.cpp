@@ -2,13 +2,19 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <string>
+#include <vector>
+
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
+#include <ros/serialization.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 
+#include "quadcopter_sim/ros/bag_writer.h"
 #include "quadcopter_sim/ros/offline.h"
 #include "quadcopter_sim/ros/yaml_parameters.h"
 
@@ -136,6 +142,122 @@ TEST(Offline, WritesEveryOutputAtItsRateAndLosesNothing)
     EXPECT_NEAR(o->pose.pose.position.z, 0.0, 1e-9);  // hovering
   }
   EXPECT_EQ(previous, ros::Time(52, 0));
+}
+
+std::vector<std::uint8_t> serialised(const rosbag::MessageInstance& m)
+{
+  std::vector<std::uint8_t> bytes(m.size());
+  ros::serialization::OStream stream(bytes.data(), static_cast<std::uint32_t>(bytes.size()));
+  m.write(stream);
+  return bytes;
+}
+
+TEST(Offline, TheWriterThreadWritesTheSameBag)
+{
+  NodeConfig config = defaultConfig();
+  config.odometry_sensor_enabled = true;  // all five streams
+  const std::vector<TimedCommand> commands = { { ros::Time(0, 0), Eigen::Vector4d(620, 621, 620, 621) },
+                                               { ros::Time(2, 500000), Eigen::Vector4d(640, 600, 640, 600) } };
+  OfflineOptions options;
+  options.duration = 5.0;  // more outputs than the writer's ring holds
+  const std::string threaded = testing::TempDir() + "offline_threaded.bag",
+                    inline_path = testing::TempDir() + "offline_inline.bag";
+  OfflineSummary with_thread, without_thread;
+  {
+    rosbag::Bag bag(threaded, rosbag::bagmode::Write);
+    with_thread = runOffline(config, commands, options, &bag);
+  }
+  options.writer_thread = false;
+  {
+    rosbag::Bag bag(inline_path, rosbag::bagmode::Write);
+    without_thread = runOffline(config, commands, options, &bag);
+  }
+  EXPECT_EQ(with_thread.messages, without_thread.messages);
+  EXPECT_EQ(with_thread.messages, 4u * 501 + 1001);  // four streams at 100 Hz, imu at 200 Hz, + the initial state
+  rosbag::Bag a(threaded, rosbag::bagmode::Read), b(inline_path, rosbag::bagmode::Read);
+  rosbag::View va(a), vb(b);
+  ASSERT_EQ(va.size(), with_thread.messages);
+  ASSERT_EQ(vb.size(), va.size());
+  auto ia = va.begin();
+  ros::Time previous;
+  for (auto ib = vb.begin(); ib != vb.end(); ++ia, ++ib)
+  {
+    ASSERT_EQ(ia->getTopic(), ib->getTopic());
+    ASSERT_EQ(ia->getTime(), ib->getTime());
+    ASSERT_EQ(serialised(*ia), serialised(*ib)) << ia->getTopic() << " at " << ia->getTime();
+    EXPECT_GE(ia->getTime(), previous);
+    previous = ia->getTime();
+  }
+}
+
+TEST(Offline, BothWritersWriteTheSameBag)
+{
+  NodeConfig config = defaultConfig();
+  config.odometry_sensor_enabled = true;  // all five streams
+  const std::vector<TimedCommand> commands = { { ros::Time(0, 0), Eigen::Vector4d(620, 621, 620, 621) },
+                                               { ros::Time(2, 500000), Eigen::Vector4d(640, 600, 640, 600) } };
+  OfflineOptions options;
+  options.duration = 30.0;  // 30 000 steps, 5 MB: several chunks
+  options.origin = ros::Time(1000, 0);
+  for (const bool thread : { true, false })
+  {
+    options.writer_thread = thread;
+    const std::string pid = std::to_string(getpid()), ours = testing::TempDir() + "offline_bag_writer_" + pid + ".bag",
+                      theirs = testing::TempDir() + "offline_rosbag_" + pid + ".bag";
+    options.writer = OfflineOptions::Writer::kBagWriter;
+    const OfflineSummary a = runOffline(config, commands, options, ours);
+    options.writer = OfflineOptions::Writer::kRosbag;
+    const OfflineSummary b = runOffline(config, commands, options, theirs);
+    EXPECT_EQ(a.messages, 4u * 3001 + 6001);
+    EXPECT_EQ(a.messages, b.messages);
+    std::ifstream fa(ours, std::ios::binary), fb(theirs, std::ios::binary);
+    const std::string bytes_a((std::istreambuf_iterator<char>(fa)), std::istreambuf_iterator<char>()),
+        bytes_b((std::istreambuf_iterator<char>(fb)), std::istreambuf_iterator<char>());
+    EXPECT_GT(bytes_a.size(), 4u << 20);
+    EXPECT_TRUE(bytes_a == bytes_b) << "the two writers wrote different files (thread " << thread << ")";
+    rosbag::Bag bag_a(ours, rosbag::bagmode::Read), bag_b(theirs, rosbag::bagmode::Read);
+    rosbag::View va(bag_a), vb(bag_b);
+    ASSERT_EQ(va.size(), a.messages);
+    ASSERT_EQ(vb.size(), va.size());
+    auto ib = vb.begin();
+    for (auto ia = va.begin(); ia != va.end(); ++ia, ++ib)
+    {
+      ASSERT_EQ(ia->getTopic(), ib->getTopic());
+      ASSERT_EQ(ia->getDataType(), ib->getDataType());
+      ASSERT_EQ(ia->getMD5Sum(), ib->getMD5Sum());
+      ASSERT_EQ(ia->getTime(), ib->getTime());
+      ASSERT_EQ(serialised(*ia), serialised(*ib)) << ia->getTopic() << " at " << ia->getTime();
+    }
+    std::remove(ours.c_str());
+    std::remove(theirs.c_str());
+  }
+}
+
+TEST(Offline, AnErrorWritingTheBagReachesTheCaller)
+{
+  const NodeConfig config = defaultConfig();
+  OfflineOptions options;
+  options.duration = 1.0;
+  for (const bool thread : { true, false })
+  {
+    options.writer_thread = thread;
+    rosbag::Bag closed;  // never opened: every write throws
+    EXPECT_THROW(runOffline(config, {}, options, &closed), rosbag::BagException) << thread;
+    BagWriter not_open;
+    EXPECT_THROW(runOffline(config, {}, options, &not_open), rosbag::BagException) << thread;
+    for (const auto writer : { OfflineOptions::Writer::kBagWriter, OfflineOptions::Writer::kRosbag })
+    {
+      options.writer = writer;
+      EXPECT_THROW(runOffline(config, {}, options, std::string("/nonexistent-directory/out.bag")),
+                   rosbag::BagException);
+    }
+  }
+  // A full disk (as far as the file system has one).
+  if (access("/dev/full", W_OK) == 0)
+  {
+    options.writer = OfflineOptions::Writer::kBagWriter;
+    EXPECT_THROW(runOffline(config, {}, options, std::string("/dev/full")), rosbag::BagIOException);
+  }
 }
 
 }  // namespace

@@ -22,6 +22,8 @@ namespace quadcopter_sim
 {
 namespace ros_layer
 {
+class BagWriter;
+
 /// A rotor command that takes effect at `stamp`.
 struct TimedCommand
 {
@@ -44,6 +46,19 @@ struct OfflineOptions
   std::string ns = "quadcopter";  ///< topics are written as /<ns>/odom etc. (and /tf)
   ros::Time origin;               ///< ROS time of simulated time 0
   double duration = 0.0;          ///< simulated time to run [s]
+  /// Write the bag on a second thread, so that simulating and writing overlap. The
+  /// bag's content is the same either way: same messages, same order, same record
+  /// times.
+  bool writer_thread = true;
+  /// Which bag writer runOffline(..., path) uses. Both write the same file (the same
+  /// bytes); BagWriter (include/quadcopter_sim/ros/bag_writer.h) is many times
+  /// faster, rosbag::Bag is there to compare with and as a fallback.
+  enum class Writer
+  {
+    kBagWriter,
+    kRosbag
+  };
+  Writer writer = Writer::kBagWriter;
 };
 
 struct OfflineSummary
@@ -58,9 +73,20 @@ struct OfflineSummary
 /// Simulates `duration` seconds from the configured initial state. A command with
 /// stamp s applies from the first physics step that starts at or after s (a
 /// command before the origin applies from the start). Writes every output due,
-/// stamped with simulated time + origin, into `bag` (record time = stamp).
+/// stamped with simulated time + origin, into `bag` (record time = stamp), step by
+/// step in the order odom, imu, tf, rotor_speeds, odometry_sensor/odom. The bag must
+/// not be used by anyone else until this returns. An error writing the bag stops the
+/// run and is rethrown here.
 OfflineSummary runOffline(const NodeConfig& config, const std::vector<TimedCommand>& commands,
                           const OfflineOptions& options, rosbag::Bag* bag);
+OfflineSummary runOffline(const NodeConfig& config, const std::vector<TimedCommand>& commands,
+                          const OfflineOptions& options, BagWriter* bag);
+
+/// Opens the bag `path` for writing with the writer of options.writer, runs
+/// runOffline() into it and closes it. Throws rosbag::BagException (cannot open,
+/// cannot write, e.g. a full disk) and what runOffline() throws.
+OfflineSummary runOffline(const NodeConfig& config, const std::vector<TimedCommand>& commands,
+                          const OfflineOptions& options, const std::string& path);
 
 }  // namespace ros_layer
 }  // namespace quadcopter_sim
