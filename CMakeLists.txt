@@ -203,10 +203,11 @@ if(CATKIN_ENABLE_TESTING)
       add_rostest(test/ros/${scenario}.test ARGS model:=${model} DEPENDENCIES test_time_control)
     endforeach()
     add_rostest(test/ros/lockstep_offline.test ARGS model:=${model} DEPENDENCIES test_lockstep_offline)
-    # time_lossless.test: every output topic recorded by rosbag for 60 s of simulated
-    # time at the default fast factor, nothing lost (benchmark/lossless_rtf.py measures
-    # the highest such factor; docs/time.md).
-    foreach(scenario time_lossless time_suspended time_clock_jump)
+    # time_lossless.test (every output topic recorded by rosbag for 60 s of simulated
+    # time at the default fast factor, nothing lost) is not a run_tests target: catkin
+    # runs two tests at a time, and whether rosbag keeps up depends on the rest of the
+    # machine's load, so scripts/test runs it alone after the others (docs/time.md).
+    foreach(scenario time_suspended time_clock_jump)
       add_rostest(test/ros/${scenario}.test ARGS model:=${model} DEPENDENCIES ${PROJECT_NAME}_node)
     endforeach()
   endforeach()

@@ -38,6 +38,7 @@ import threading
 import time
 
 import rosgraph
+import roslib.packages
 import rospkg
 import rospy
 from nav_msgs.msg import Odometry
@@ -101,6 +102,12 @@ def stop(process, timeout=15):
             process.wait()
 
 
+def executable(name):
+    """The package's executable in the sourced workspace (rosrun would also search the
+    source directory, and ask which one when a second build lies inside it)."""
+    return roslib.packages.find_node("quadcopter_sim", name)[0]
+
+
 def load_defaults(extra):
     default = os.path.join(rospkg.RosPack().get_path("quadcopter_sim"), "config", "default.yaml")
     subprocess.check_call(["rosparam", "load", default, "/%s/sim" % NS])
@@ -108,12 +115,20 @@ def load_defaults(extra):
         subprocess.check_call(["rosparam", "set", "/%s/sim/%s" % (NS, key), str(value)])
 
 
-def real_time_run(duration, subscribe):
-    """CPU %, VmRSS and per-topic delays of one real-time run."""
+def real_time_run(duration, subscribe, relays=False):
+    """CPU %, VmRSS and per-topic delays of one real-time run; with `relays`, the
+    subscribers are C++ ones (topic_tools relay, one per topic) instead of this script."""
     with Master():
         load_defaults({})
-        node = subprocess.Popen(["rosrun", "quadcopter_sim", "quadcopter_sim_node", "__ns:=/" + NS, "__name:=sim"],
+        node = subprocess.Popen([executable("quadcopter_sim_node"), "__ns:=/" + NS, "__name:=sim"],
                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        relay_processes = []
+        if relays:
+            for topic in ("/%s/odom" % NS, "/%s/imu" % NS, "/tf", "/%s/rotor_speeds" % NS):
+                relay_processes.append(subprocess.Popen(
+                    [roslib.packages.find_node("topic_tools", "relay")[0], topic, "/relayed" + topic,
+                     "__name:=relay_%s" % topic.rsplit("/", 1)[-1]], stdout=subprocess.DEVNULL,
+                    stderr=subprocess.DEVNULL))
         delays = {"odom": [], "imu": [], "tf": [], "rotor_speeds": []}
         lateness = {}
         subs = []
@@ -154,6 +169,8 @@ def real_time_run(duration, subscribe):
             time.sleep(1.0)  # one more diagnostics update
             diagnostics.unregister()
         finally:
+            for p in relay_processes:
+                stop(p)
             stop(node)
     return 100.0 * (c1 - c0) / (t1 - t0), rss, {k: list(v) for k, v in delays.items()}, dict(lateness)
 
@@ -211,7 +228,7 @@ def offline_run(workdir, duration=100.0):
     with open(csv, "w") as f:
         f.write("0, 620, 621, 620, 621\n")
     default = os.path.join(rospkg.RosPack().get_path("quadcopter_sim"), "config", "default.yaml")
-    out = subprocess.check_output(["rosrun", "quadcopter_sim", "quadcopter_sim_offline", "-c", default,
+    out = subprocess.check_output([executable("quadcopter_sim_offline"), "-c", default,
                                    "--commands-csv", csv, "-o", os.path.join(workdir, "offline.bag"), "-d",
                                    str(duration)], universal_newlines=True)
     # "... in W s wall (R steps/s); ..."
@@ -229,7 +246,7 @@ def child(args, *extra):
 def run_child(args):
     kind = args.child[0]
     if kind == "realtime":
-        result = real_time_run(args.duration, args.child[1] == "subscribed")
+        result = real_time_run(args.duration, args.child[1] in ("subscribed", "relays"), args.child[1] == "relays")
     else:
         result = latency_run(args.latency_duration, args.child[1] == "nodelets", tempfile.mkdtemp())
     print(json.dumps(result))
@@ -251,6 +268,7 @@ def main():
 
     cpu, cpu_quiet, rss, p50, p99, pmax = [], [], [], [], [], []
     late50, late99, latemax = [], [], []
+    cpu_relays, relay99 = [], []
     for r in range(args.runs):
         c, m, delays, lateness = child(args, "realtime", "subscribed")
         late50.append(lateness.get("publication lateness p50 [us]", float("nan")))
@@ -273,6 +291,13 @@ def main():
         c, m, _, _ = child(args, "realtime", "quiet")
         cpu_quiet.append(c)
         print("real time, no subscriber, run %d: CPU %.2f %% of one core" % (r + 1, c))
+        c, m, _, lateness = child(args, "realtime", "relays")
+        cpu_relays.append(c)
+        relay99.append(lateness.get("publication lateness p99 [us]", float("nan")))
+        print("real time, C++ subscribers (topic_tools relay), run %d: CPU %.2f %% of one core, publication "
+              "lateness p50 %.0f us p99 %.0f us max %.0f us" %
+              (r + 1, c, lateness.get("publication lateness p50 [us]", float("nan")), relay99[-1],
+               lateness.get("publication lateness max [us]", float("nan"))))
         sys.stdout.flush()
 
     latency = {}
@@ -297,6 +322,10 @@ def main():
           (med(cpu), "MET" if med(cpu) <= 3.0 else "MISS"))
     print("  CPU, real time, no subscriber                     %6.2f %% of one core   (cost of publishing: %.2f)" %
           (med(cpu_quiet), med(cpu) - med(cpu_quiet)))
+    print("  CPU, real time, C++ subscribers (relay)           %6.2f %% of one core   target <= 3 %%   %s" %
+          (med(cpu_relays), "MET" if med(cpu_relays) <= 3.0 else "MISS"))
+    print("  publication lateness p99, C++ subscribers         %6.0f us   target <= 100 us   %s" %
+          (med(relay99), "MET" if med(relay99) <= 100 else "MISS"))
     print("  publication lateness, p50 / p99 / max             %.0f / %.0f / %.0f us   target p99 <= 100 us   %s" %
           (med(late50), med(late99), med(latemax), "MET" if med(late99) <= 100 else "MISS"))
     print("  delay receive - stamp (rospy), p50 / p99 / max    %.0f / %.0f / %.0f us   (lateness + transport + rospy)" %

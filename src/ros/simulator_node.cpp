@@ -83,7 +83,7 @@ SimulatorNode::SimulatorNode(const ros::NodeHandle& nh, const ros::NodeHandle& p
   imu_pub_ = nh_.advertise<sensor_msgs::Imu>("imu", queue, true);
   rotor_speeds_pub_ = nh_.advertise<RotorSpeeds>("rotor_speeds", queue, true);
   if (config_.publish_clock)
-    clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 100);
+    clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", queue);
   if (config_.odometry_sensor_enabled)
     odometry_sensor_pub_ = nh_.advertise<nav_msgs::Odometry>("odometry_sensor/odom", queue, true);
   if (config_.markers_enabled)
