@@ -17,7 +17,6 @@ import signal
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 import unittest
 import xmlrpc.client
@@ -32,6 +31,8 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Empty
 
+from flight_util import wait_until
+
 NS = "/quadcopter"
 # Every data output of the default configuration with its period in simulated time.
 # Not /clock: at 1 kHz of simulated time it is 5,000 messages per wall second at the
@@ -39,15 +40,6 @@ NS = "/quadcopter"
 # time) did not take losslessly in every run on a 2-core machine (docs/time.md);
 # `rosbag play --clock` regenerates /clock from the record times anyway.
 OUTPUTS = {NS + "/odom": 0.01, NS + "/imu": 0.005, NS + "/rotor_speeds": 0.01, "/tf": 0.01}
-
-
-def wait_until(predicate, timeout):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline and not rospy.is_shutdown():
-        if predicate():
-            return True
-        time.sleep(0.005)
-    return predicate()
 
 
 class Diagnostics:
