@@ -1,5 +1,5 @@
 # quadcopter_sim: default parameters (private namespace of the node).
-# Model parameters are Table 1 of the seed (Luukkonen, "Modelling and control of
+# Model parameters are Table 1 of the paper (Luukkonen, "Modelling and control of
 # quadcopter"). Every key is required unless marked optional; launch/sim.launch
 # loads this file first and then the user's file on top of it.
 
@@ -19,12 +19,12 @@ linear_drag:                  # A_x, A_y, A_z, air drag -A v / m (eq. 21) [kg/s]
   x: 0.25
   y: 0.25
   z: 0.25
-motor_time_constant: 0.0      # first-order motor lag [s]; 0 = ideal motors, as in the seed
+motor_time_constant: 0.0      # first-order motor lag [s]; 0 = ideal motors, as in the paper
 max_rotor_speed: 1000.0       # rotor commands are clamped to [0, max] [rad/s]
 model: newton_euler           # rotational dynamics: newton_euler (quaternion, eqs. 9-11) or euler_lagrange (eqs. 13-20)
 integrator: rk4               # fixed-step integrator: rk4 or euler (first order, for comparison)
 
-# --- Ground plane (not in the seed; see docs/model.md) ---
+# --- Ground plane (not in the paper; see docs/model.md) ---
 ground:
   enabled: true               # a horizontal ground plane exists
   height: 0.0                 # its z in the world frame [m]
@@ -58,7 +58,7 @@ lockstep_period: 0.01         # simulated time per command in lockstep [s]; a wh
 
 # --- Sensors and disturbances (optional keys; absent = off). Model and presets: docs/noise.md ---
 seed: 0                       # seeds every random generator of the node; same seed, same samples; ~reset re-seeds
-imu:                          # IMU noise per axis [x, y, z], body frame; all zero = the seed's noise-free model
+imu:                          # IMU noise per axis [x, y, z], body frame; all zero = the paper's noise-free model
   gyroscope:
     noise_density: [0.0, 0.0, 0.0]        # white noise [rad/s/sqrt(Hz)]; per-sample std dev = density * sqrt(imu_rate)
     bias_random_walk: [0.0, 0.0, 0.0]     # bias random walk [rad/s^2/sqrt(Hz)]

@@ -35,7 +35,7 @@ from nav_msgs.msg import Odometry
 
 
 def yaw_of(q):
-    """Yaw psi of a quaternion under the Z-Y-X convention of the seed's eq. (3)."""
+    """Yaw psi of a quaternion under the Z-Y-X convention of the paper's eq. (3)."""
     return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 

@@ -4,7 +4,7 @@
 //
 //   position/velocity PD  -> desired acceleration a_d (world frame)
 //   inverse of eq. (10)    -> thrust T and desired roll, pitch (yaw from the setpoint)
-//   attitude PD            -> torques tau_B (the seed's source paper's PD control)
+//   attitude PD            -> torques tau_B (the PD control of Luukkonen's paper)
 //   inverse of eqs. (7)-(8) (the mixer) -> rotor speeds, clamped to [0, max]
 //
 // ROS-free; time is not needed (the loops are stateless PD laws), so the caller

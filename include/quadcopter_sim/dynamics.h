@@ -1,4 +1,4 @@
-// The seed's forces, torques and accelerations (eqs. 6-11 and 21), as small inline
+// The paper's forces, torques and accelerations (eqs. 6-11 and 21), as small inline
 // functions shared by every dynamics model and integrator. Signs follow the
 // conventions page: rotor 1 on +x, 2 on -y, 3 on -x, 4 on +y; rotors 1 and 3 spin
 // about +z, rotors 2 and 4 about -z.

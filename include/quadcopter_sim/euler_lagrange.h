@@ -159,7 +159,7 @@ inline Eigen::Quaterniond quaternion(const EulerTrig& t)
   return q;
 }
 
-/// J = W_eta^T I W_eta, written out as in eq. (16) (which the seed prints correctly).
+/// J = W_eta^T I W_eta, written out as in eq. (16) (which the paper prints correctly).
 inline Eigen::Matrix3d inertiaMatrix(const Eigen::Vector3d& I, const EulerTrig& t)
 {
   const double a = I.x(), b = I.y(), c = I.z();
@@ -179,7 +179,7 @@ inline InertiaMatrixPartials inertiaMatrixPartials(const Eigen::Vector3d& I, con
   const double a = I.x(), bc = I.y() - I.z();
   const double sfcf = t.s_phi * t.c_phi, cos2f = t.c_phi * t.c_phi - t.s_phi * t.s_phi;
   InertiaMatrixPartials d;
-  // d/d(phi): only the (2,2), (2,3) and (3,3) entries (1-based, as in the seed) depend on phi.
+  // d/d(phi): only the (2,2), (2,3) and (3,3) entries (1-based, as in the paper) depend on phi.
   const double p23 = bc * cos2f * t.c_theta;
   d.d_phi << 0.0, 0.0, 0.0,        //
       0.0, -2.0 * bc * sfcf, p23,  //
@@ -304,7 +304,7 @@ inline Eigen::Matrix3d eulerInertiaMatrixDerivative(const Eigen::Vector3d& inert
 }
 
 /// The Coriolis matrix C(eta, eta_dot) of eq. (18), from the Christoffel symbols of
-/// J (the seed's eq. (19) misprints two entries; see seed::printedCoriolisMatrix).
+/// J (the paper's eq. (19) misprints two entries; see luukkonen::printedCoriolisMatrix).
 inline Eigen::Matrix3d coriolisMatrix(const Eigen::Vector3d& inertia, const Eigen::Vector3d& eta,
                                       const Eigen::Vector3d& eta_dot)
 {
@@ -319,7 +319,7 @@ inline Eigen::Vector3d coriolisVector(const Eigen::Vector3d& inertia, const Eige
   return euler_lagrange_detail::coriolisVector(eulerInertiaMatrixPartials(inertia, eta), eta_dot);
 }
 
-/// Rotational energy, eq. (17) corrected: (1/2) eta_dot^T J eta_dot (the seed
+/// Rotational energy, eq. (17) corrected: (1/2) eta_dot^T J eta_dot (the paper
 /// writes the second derivative of eta; it is the first) = (1/2) nu^T I nu.
 inline double rotationalEnergy(const Eigen::Vector3d& inertia, const Eigen::Vector3d& eta,
                                const Eigen::Vector3d& eta_dot)
@@ -328,7 +328,7 @@ inline double rotationalEnergy(const Eigen::Vector3d& inertia, const Eigen::Vect
 }
 
 /// Generalized torque tau_eta = W_eta^T (tau_B + tau_ext - I_r (nu x e_z) omega_Gamma)
-/// of eq. (18), corrected (the seed uses tau_B itself and omits the gyroscopic term).
+/// of eq. (18), corrected (the paper uses tau_B itself and omits the gyroscopic term).
 inline Eigen::Vector3d generalizedTorque(const Parameters& p, const Eigen::Vector3d& eta,
                                          const Eigen::Vector3d& eta_dot, const RotorWrench& wrench,
                                          const Eigen::Vector3d& external_torque)
@@ -347,14 +347,14 @@ inline Eigen::Vector3d eulerAngularAcceleration(const Parameters& p, const Eigen
                                                          external_torque);
 }
 
-/// The seed's equations exactly as printed, kept only so that tests can show
+/// The paper's equations exactly as printed, kept only so that tests can show
 /// where they are wrong. Never used by the simulator.
-namespace seed
+namespace luukkonen
 {
 /// Which version of a printed equation to evaluate.
 enum class Form
 {
-  kAsPrinted,  ///< every entry as the seed prints it
+  kAsPrinted,  ///< every entry as the paper prints it
   kCorrected   ///< the misprinted entries corrected, the others as printed
 };
 
@@ -401,7 +401,7 @@ inline Eigen::Matrix3d printedBodyRateToEulerRateDerivative(const Eigen::Vector3
       0.0, dphi * Cf / Ct + dphi * Sf * Tt / Ct, -dphi * Sf / Ct + dtheta * Cf * Tt / Ct;
   return D;
 }
-}  // namespace seed
+}  // namespace luukkonen
 
 /// The Euler-Lagrange model for the simulator's integrator; the interface of
 /// NewtonEulerModel (pack, unpack and derivative are called on the instance). Valid

@@ -35,7 +35,7 @@ struct ParameterProblem
   std::string reason;
 };
 
-/// Model parameters. Units in brackets. Defaults are Table 1 of the seed.
+/// Model parameters. Units in brackets. Defaults are Table 1 of the paper.
 struct Parameters
 {
   double gravity = 9.81;                                     ///< g [m/s^2]
@@ -47,7 +47,7 @@ struct Parameters
   double gyro_rotor_inertia = 3.357e-5;                      ///< I_r of the gyroscopic term of eq. (11) [kg m^2]
   Eigen::Vector3d inertia { 4.856e-3, 4.856e-3, 8.801e-3 };  ///< I_xx, I_yy, I_zz, eq. (5) [kg m^2]
   Eigen::Vector3d linear_drag { 0.25, 0.25, 0.25 };          ///< A_x, A_y, A_z, eq. (21) [kg/s]
-  double motor_time_constant = 0.0;                          ///< first-order motor lag [s]; 0 = ideal motors (the seed)
+  double motor_time_constant = 0.0;                          ///< first-order motor lag [s]; 0 = ideal motors (the paper)
   double max_rotor_speed = 1000.0;                           ///< rotor command saturation [rad/s]
   bool ground_enabled = true;                                ///< a horizontal ground plane exists
   double ground_height = 0.0;                                ///< z of the ground plane in the world frame [m]

@@ -1,4 +1,4 @@
-// Attitude utilities of the seed: the Z-Y-X Euler angles of eq. (3) and the
+// Attitude utilities of the paper: the Z-Y-X Euler angles of eq. (3) and the
 // angular-velocity transformation W_eta of eq. (4).
 #pragma once
 
@@ -20,11 +20,11 @@ Eigen::Vector3d eulerFromQuaternion(const Eigen::Quaterniond& q);
 Eigen::Matrix3d eulerRateToBodyRate(const Eigen::Vector3d& rpy);
 
 /// W_eta^-1 of eq. (4): d(eta)/dt = W_eta^-1 * nu. Singular where cos(theta) = 0,
-/// i.e. theta = (2k - 1) pi / 2 (the seed prints phi instead of pi there: erratum).
+/// i.e. theta = (2k - 1) pi / 2 (the paper prints phi instead of pi there: erratum).
 /// The caller must keep |cos(theta)| away from 0.
 Eigen::Matrix3d bodyRateToEulerRate(const Eigen::Vector3d& rpy);
 
-/// d/dt (W_eta^-1), the corrected matrix of eq. (12) (the seed misprints its (1,3)
+/// d/dt (W_eta^-1), the corrected matrix of eq. (12) (the paper misprints its (1,3)
 /// and (3,2) entries; see docs/model.md).
 Eigen::Matrix3d bodyRateToEulerRateDerivative(const Eigen::Vector3d& rpy, const Eigen::Vector3d& rpy_rate);
 

@@ -34,7 +34,7 @@ struct State
   }
 };
 
-/// External influences that are not part of the seed's model (wind, pushes).
+/// External influences that are not part of the paper's model (wind, pushes).
 struct Disturbance
 {
   Eigen::Vector3d wind_velocity = Eigen::Vector3d::Zero();  ///< air velocity in world [m/s]

@@ -1,5 +1,5 @@
 // The Euler-Lagrange form (eqs. 13-20, corrected) against the Newton-Euler form
-// (eqs. 9-12), its structure (J, C), the seed's misprinted equations (12), (19),
+// (eqs. 9-12), its structure (J, C), the paper's misprinted equations (12), (19),
 // (20) against the corrected ones, and the simulator running it, also through the
 // singularity at theta = 90 deg.
 #include <algorithm>
@@ -366,9 +366,9 @@ TEST(EulerLagrange, PackAndUnpackConvertBetweenQuaternionAndEulerAngles)
 }
 
 // ---------------------------------------------------------------------------
-// The seed's misprints of eqs. (12), (19) and (20)
+// The paper's misprints of eqs. (12), (19) and (20)
 
-TEST(SeedErrata, PrintedCoriolisMatrixOfEquation19IsWrongInC21AndC32)
+TEST(LuukkonenErrata, PrintedCoriolisMatrixOfEquation19IsWrongInC21AndC32)
 {
   // As printed, eq. (19) does not give the Coriolis vector of J = W^T I W; with C21 and C32
   // corrected (and the other seven entries as printed) it does. The corrected printed
@@ -383,8 +383,8 @@ TEST(SeedErrata, PrintedCoriolisMatrixOfEquation19IsWrongInC21AndC32)
     const Eigen::Vector3d eta = randomAngles(&rng, kMaxPitch);
     const Eigen::Vector3d eta_dot = test::randomVector(&rng, 3.0);
     const Eigen::Vector3d reference = coriolisVector(p.inertia, eta, eta_dot);
-    const Eigen::Matrix3d printed = seed::printedCoriolisMatrix(p.inertia, eta, eta_dot, seed::Form::kAsPrinted);
-    const Eigen::Matrix3d corrected = seed::printedCoriolisMatrix(p.inertia, eta, eta_dot, seed::Form::kCorrected);
+    const Eigen::Matrix3d printed = luukkonen::printedCoriolisMatrix(p.inertia, eta, eta_dot, luukkonen::Form::kAsPrinted);
+    const Eigen::Matrix3d corrected = luukkonen::printedCoriolisMatrix(p.inertia, eta, eta_dot, luukkonen::Form::kCorrected);
     // Only C21 and C32 differ between the two.
     Eigen::Matrix3d changed = (printed - corrected).cwiseAbs();
     changed(1, 0) = changed(2, 1) = 0.0;
@@ -424,7 +424,7 @@ TEST(SeedErrata, PrintedCoriolisMatrixOfEquation19IsWrongInC21AndC32)
       median_printed, visible, kSamples, kMisprintVisible, visible_in_motion, worst_corrected);
 }
 
-TEST(SeedErrata, PrintedDerivativeOfEquation12IsWrongInEntries13And32)
+TEST(LuukkonenErrata, PrintedDerivativeOfEquation12IsWrongInEntries13And32)
 {
   // eq. (12) as printed against the derivative of W^-1 by central differences, and the
   // eta_ddot each gives against the Euler-Lagrange eta_ddot.
@@ -440,7 +440,7 @@ TEST(SeedErrata, PrintedDerivativeOfEquation12IsWrongInEntries13And32)
         (bodyRateToEulerRate(eta + kDiffStep * eta_dot) - bodyRateToEulerRate(eta - kDiffStep * eta_dot)) /
         (2 * kDiffStep);
     const Eigen::Matrix3d corrected = bodyRateToEulerRateDerivative(eta, eta_dot);
-    const Eigen::Matrix3d printed = seed::printedBodyRateToEulerRateDerivative(eta, eta_dot);
+    const Eigen::Matrix3d printed = luukkonen::printedBodyRateToEulerRateDerivative(eta, eta_dot);
     const double scale = 1.0 + numeric.cwiseAbs().maxCoeff();
     ASSERT_LT((corrected - numeric).cwiseAbs().maxCoeff(), 1e-6 * scale);
     Eigen::Matrix3d others = (printed - corrected).cwiseAbs();
@@ -461,7 +461,7 @@ TEST(SeedErrata, PrintedDerivativeOfEquation12IsWrongInEntries13And32)
               kMisprintVisible, visible, kSamples);
 }
 
-TEST(SeedErrata, Equation20NeedsTheGeneralizedTorqueWithTheGyroscopicTerm)
+TEST(LuukkonenErrata, Equation20NeedsTheGeneralizedTorqueWithTheGyroscopicTerm)
 {
   // As printed, eq. (20) is eta_ddot = J^-1 (tau_B - C eta_dot). The generalized torque is
   // W^T tau, and tau includes the rotors' gyroscopic torque of eq. (11).
@@ -486,7 +486,7 @@ TEST(SeedErrata, Equation20NeedsTheGeneralizedTorqueWithTheGyroscopicTerm)
     const Eigen::Vector3d without_gyro = J.partialPivLu().solve(W.transpose() * wrench.torque - C_eta_dot);
     const Eigen::Vector3d corrected = J.partialPivLu().solve(W.transpose() * (wrench.torque - gyro) - C_eta_dot);
     const Eigen::Vector3d as_printed = J.partialPivLu().solve(
-        wrench.torque - seed::printedCoriolisMatrix(p.inertia, eta, eta_dot, seed::Form::kAsPrinted) * eta_dot);
+        wrench.torque - luukkonen::printedCoriolisMatrix(p.inertia, eta, eta_dot, luukkonen::Form::kAsPrinted) * eta_dot);
     ASSERT_LT(relative(corrected, ne), kAgreement);
     ASSERT_LT(relative(eulerAngularAcceleration(p, eta, eta_dot, wrench, Eigen::Vector3d::Zero()), ne), kAgreement);
     tau_b_visible += relative(with_tau_b, ne) > kMisprintVisible;

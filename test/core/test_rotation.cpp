@@ -19,8 +19,8 @@ using test::kSeed;
 constexpr double kDiffStep = 1e-5;
 constexpr double kDiffTolerance = 1e-7;
 
-/// eq. (3), written out entry by entry as the seed prints it.
-Eigen::Matrix3d seedRotation(double phi, double theta, double psi)
+/// eq. (3), written out entry by entry as the paper prints it.
+Eigen::Matrix3d printedRotation(double phi, double theta, double psi)
 {
   const double cf = std::cos(phi), sf = std::sin(phi), ct = std::cos(theta), st = std::sin(theta);
   const double cp = std::cos(psi), sp = std::sin(psi);
@@ -50,7 +50,7 @@ TEST(Rotation, QuaternionMatchesEquation3)
   {
     const Eigen::Vector3d rpy = randomAngles(&rng, M_PI / 2);
     const Eigen::Matrix3d R = quaternionFromEuler(rpy).toRotationMatrix();
-    EXPECT_LT((R - seedRotation(rpy.x(), rpy.y(), rpy.z())).cwiseAbs().maxCoeff(), kRoundOff);
+    EXPECT_LT((R - printedRotation(rpy.x(), rpy.y(), rpy.z())).cwiseAbs().maxCoeff(), kRoundOff);
   }
 }
 
