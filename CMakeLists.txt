@@ -88,7 +88,7 @@ add_library(${PROJECT_NAME}_ros
   src/ros/controller_node.cpp
   src/ros/conversions.cpp
   src/ros/markers.cpp
-  src/ros/node_config.cpp
+  src/ros/simulator_config.cpp
   src/ros/simulator_node.cpp
 )
 target_link_libraries(${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES})
@@ -174,7 +174,7 @@ if(CATKIN_ENABLE_TESTING)
     test/ros/test_conversions.cpp
     test/ros/test_lateness.cpp
     test/ros/test_markers.cpp
-    test/ros/test_node_config.cpp
+    test/ros/test_simulator_config.cpp
     test/ros/test_offline_units.cpp
   )
   target_compile_definitions(test_ros_units PRIVATE QUADCOPTER_SIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -296,7 +296,7 @@ Topics topicsOf(const OfflineOptions& options)
 }
 
 template <class Bag, class Keys>
-OfflineSummary simulate(const NodeConfig& config, const std::vector<TimedCommand>& commands,
+OfflineSummary simulate(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
                         const OfflineOptions& options, Bag* bag, Keys keys)
 {
   Simulator sim(config.params, config.options);
@@ -386,19 +386,19 @@ OfflineSummary simulate(const NodeConfig& config, const std::vector<TimedCommand
 
 }  // namespace
 
-OfflineSummary runOffline(const NodeConfig& config, const std::vector<TimedCommand>& commands,
+OfflineSummary runOffline(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
                           const OfflineOptions& options, rosbag::Bag* bag)
 {
   return simulate(config, commands, options, bag, RosbagKeys(topicsOf(options)));
 }
 
-OfflineSummary runOffline(const NodeConfig& config, const std::vector<TimedCommand>& commands,
+OfflineSummary runOffline(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
                           const OfflineOptions& options, BagWriter* bag)
 {
   return simulate(config, commands, options, bag, BagWriterKeys(bag, topicsOf(options)));
 }
 
-OfflineSummary runOffline(const NodeConfig& config, const std::vector<TimedCommand>& commands,
+OfflineSummary runOffline(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
                           const OfflineOptions& options, const std::string& path)
 {
   if (options.writer == OfflineOptions::Writer::kRosbag)

@@ -85,8 +85,8 @@ int main(int argc, char** argv)
       tree = loadYamlFiles(configs);
       resolved = "(parameter files)";
     }
-    NodeConfig config;
-    const auto problems = loadNodeConfig(tree, resolved, &config);
+    SimulatorConfig config;
+    const auto problems = loadSimulatorConfig(tree, resolved, &config);
     if (!problems.empty())
     {
       std::cerr << "quadcopter_sim_offline: invalid parameters (" << problems.size() << "):\n"

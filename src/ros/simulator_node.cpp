@@ -29,13 +29,13 @@ constexpr double kMaxCatchUpBurst = 2000.0;
 
 using Clock = std::chrono::steady_clock;
 
-NodeConfig loadOrThrow(const ros::NodeHandle& private_nh)
+SimulatorConfig loadOrThrow(const ros::NodeHandle& private_nh)
 {
   XmlRpc::XmlRpcValue tree;
   if (!private_nh.getParam("", tree))
     tree = XmlRpc::XmlRpcValue();  // nothing set: every required key is reported missing
-  NodeConfig config;
-  const std::vector<ConfigProblem> problems = loadNodeConfig(tree, private_nh.getNamespace(), &config);
+  SimulatorConfig config;
+  const std::vector<ConfigProblem> problems = loadSimulatorConfig(tree, private_nh.getNamespace(), &config);
   if (!problems.empty())
   {
     throw ConfigError("invalid parameters (" + std::to_string(problems.size()) + "):\n" +

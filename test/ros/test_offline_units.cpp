@@ -33,17 +33,17 @@ std::string writeFile(const std::string& name, const std::string& text)
   return path;
 }
 
-NodeConfig defaultConfig()
+SimulatorConfig defaultConfig()
 {
-  NodeConfig config;
-  const auto problems = loadNodeConfig(loadYamlFiles({ kDefaults }), "~", &config);
+  SimulatorConfig config;
+  const auto problems = loadSimulatorConfig(loadYamlFiles({ kDefaults }), "~", &config);
   EXPECT_TRUE(problems.empty()) << formatConfigProblems(problems);
   return config;
 }
 
 TEST(YamlParameters, TheShippedDefaultsAreValid)
 {
-  const NodeConfig config = defaultConfig();
+  const SimulatorConfig config = defaultConfig();
   EXPECT_EQ(config.params.mass, 0.468);
   EXPECT_EQ(config.params.inertia.z(), 8.801e-3);
   EXPECT_EQ(config.physics_rate, 1000.0);
@@ -70,8 +70,8 @@ TEST(YamlParameters, TypesAreThoseOfRosparam)
 TEST(YamlParameters, LaterFilesOverrideKeyByKey)
 {
   const std::string overrides = writeFile("override.yaml", "mass: 1\ninertia: {zz: 0.009}\n");
-  NodeConfig config;
-  ASSERT_TRUE(loadNodeConfig(loadYamlFiles({ kDefaults, overrides }), "~", &config).empty());
+  SimulatorConfig config;
+  ASSERT_TRUE(loadSimulatorConfig(loadYamlFiles({ kDefaults, overrides }), "~", &config).empty());
   EXPECT_EQ(config.params.mass, 1.0);
   EXPECT_EQ(config.params.inertia.z(), 0.009);
   EXPECT_EQ(config.params.inertia.x(), 4.856e-3);  // kept from the defaults
@@ -100,7 +100,7 @@ TEST(CsvSchedule, ParsesAndRejectsMalformedLines)
 
 TEST(Offline, WritesEveryOutputAtItsRateAndLosesNothing)
 {
-  NodeConfig config = defaultConfig();
+  SimulatorConfig config = defaultConfig();
   config.params.ground_enabled = false;
   const double hover = config.params.hoverRotorSpeed();
   const std::vector<TimedCommand> commands = { { ros::Time(0, 0), Eigen::Vector4d::Constant(hover) },
@@ -154,7 +154,7 @@ std::vector<std::uint8_t> serialised(const rosbag::MessageInstance& m)
 
 TEST(Offline, TheWriterThreadWritesTheSameBag)
 {
-  NodeConfig config = defaultConfig();
+  SimulatorConfig config = defaultConfig();
   config.odometry_sensor_enabled = true;  // all five streams
   const std::vector<TimedCommand> commands = { { ros::Time(0, 0), Eigen::Vector4d(620, 621, 620, 621) },
                                                { ros::Time(2, 500000), Eigen::Vector4d(640, 600, 640, 600) } };
@@ -192,7 +192,7 @@ TEST(Offline, TheWriterThreadWritesTheSameBag)
 
 TEST(Offline, BothWritersWriteTheSameBag)
 {
-  NodeConfig config = defaultConfig();
+  SimulatorConfig config = defaultConfig();
   config.odometry_sensor_enabled = true;  // all five streams
   const std::vector<TimedCommand> commands = { { ros::Time(0, 0), Eigen::Vector4d(620, 621, 620, 621) },
                                                { ros::Time(2, 500000), Eigen::Vector4d(640, 600, 640, 600) } };
@@ -235,7 +235,7 @@ TEST(Offline, BothWritersWriteTheSameBag)
 
 TEST(Offline, AnErrorWritingTheBagReachesTheCaller)
 {
-  const NodeConfig config = defaultConfig();
+  const SimulatorConfig config = defaultConfig();
   OfflineOptions options;
   options.duration = 1.0;
   for (const bool thread : { true, false })

@@ -15,7 +15,7 @@
 
 #include "quadcopter_sim/controller.h"
 #include "quadcopter_sim/parameters.h"
-#include "quadcopter_sim/ros/node_config.h"
+#include "quadcopter_sim/ros/simulator_config.h"
 
 namespace quadcopter_sim
 {

@@ -11,7 +11,7 @@
 #include <ros/time.h>
 #include <Eigen/Core>
 
-#include "quadcopter_sim/ros/node_config.h"
+#include "quadcopter_sim/ros/simulator_config.h"
 
 namespace rosbag
 {
@@ -77,15 +77,15 @@ struct OfflineSummary
 /// step in the order odom, imu, tf, rotor_speeds, odometry_sensor/odom. The bag must
 /// not be used by anyone else until this returns. An error writing the bag stops the
 /// run and is rethrown here.
-OfflineSummary runOffline(const NodeConfig& config, const std::vector<TimedCommand>& commands,
+OfflineSummary runOffline(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
                           const OfflineOptions& options, rosbag::Bag* bag);
-OfflineSummary runOffline(const NodeConfig& config, const std::vector<TimedCommand>& commands,
+OfflineSummary runOffline(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
                           const OfflineOptions& options, BagWriter* bag);
 
 /// Opens the bag `path` for writing with the writer of options.writer, runs
 /// runOffline() into it and closes it. Throws rosbag::BagException (cannot open,
 /// cannot write, e.g. a full disk) and what runOffline() throws.
-OfflineSummary runOffline(const NodeConfig& config, const std::vector<TimedCommand>& commands,
+OfflineSummary runOffline(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
                           const OfflineOptions& options, const std::string& path);
 
 }  // namespace ros_layer

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "quadcopter_sim/ros/node_config.h"
+#include "quadcopter_sim/ros/simulator_config.h"
 
 namespace quadcopter_sim
 {
@@ -35,7 +35,7 @@ inline bool isDue(std::uint64_t step, double rate, double physics_rate)
   return now != before;
 }
 
-inline DueOutputs dueOutputs(const NodeConfig& config, std::uint64_t step)
+inline DueOutputs dueOutputs(const SimulatorConfig& config, std::uint64_t step)
 {
   DueOutputs due;
   due.odom = isDue(step, config.odom_rate, config.physics_rate);

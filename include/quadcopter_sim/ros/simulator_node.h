@@ -27,7 +27,7 @@
 #include "quadcopter_sim/SetState.h"
 #include "quadcopter_sim/imu_model.h"
 #include "quadcopter_sim/ros/lateness.h"
-#include "quadcopter_sim/ros/node_config.h"
+#include "quadcopter_sim/ros/simulator_config.h"
 #include "quadcopter_sim/ros/output_schedule.h"
 #include "quadcopter_sim/simulator.h"
 
@@ -73,7 +73,7 @@ class SimulatorNode
   /// Stops the physics thread (also done by the destructor).
   void stop();
 
-  const NodeConfig& config() const { return config_; }
+  const SimulatorConfig& config() const { return config_; }
   NodeStatistics statistics() const;
 
  private:
@@ -145,7 +145,7 @@ class SimulatorNode
 
   ros::NodeHandle nh_;
   ros::NodeHandle private_nh_;
-  NodeConfig config_;
+  SimulatorConfig config_;
   Pacing pacing_;
 
   mutable std::mutex mutex_;  // guards everything below that the physics thread and callbacks share

@@ -1,5 +1,5 @@
 // Parameter files without a master: YAML -> the XmlRpcValue tree that rosparam
-// would have produced, so the same loader (loadNodeConfig) checks them.
+// would have produced, so the same loader (loadSimulatorConfig) checks them.
 #pragma once
 
 #include <string>

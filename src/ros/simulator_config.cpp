@@ -1,4 +1,4 @@
-#include "quadcopter_sim/ros/node_config.h"
+#include "quadcopter_sim/ros/simulator_config.h"
 
 #include <cmath>
 #include <map>
@@ -225,11 +225,11 @@ std::string keyOfCoreField(const std::string& field)
 
 }  // namespace
 
-std::vector<ConfigProblem> loadNodeConfig(const XmlRpc::XmlRpcValue& tree, const std::string& ns, NodeConfig* config)
+std::vector<ConfigProblem> loadSimulatorConfig(const XmlRpc::XmlRpcValue& tree, const std::string& ns, SimulatorConfig* config)
 {
   std::vector<ConfigProblem> problems;
   Reader read(tree, ns, &problems);
-  NodeConfig c;
+  SimulatorConfig c;
   Parameters& p = c.params;
 
   read.number("gravity", "m/s^2", &p.gravity);
@@ -430,7 +430,7 @@ std::vector<ConfigProblem> loadNodeConfig(const XmlRpc::XmlRpcValue& tree, const
   return problems;
 }
 
-State initialState(const NodeConfig& config)
+State initialState(const SimulatorConfig& config)
 {
   State state;
   state.position = config.initial_position;

@@ -1,5 +1,5 @@
-// Everything the node reads from its private namespace, and the loader that
-// checks it. The loader is a pure function of the parameter tree (an
+// The simulator's configuration (read by the node, the offline tool and, per
+// vehicle, the swarm), and the loader that checks it. The loader is a pure function of the parameter tree (an
 // XmlRpcValue), so it is unit-tested without a master.
 #pragma once
 
@@ -20,7 +20,7 @@ namespace ros_layer
 {
 /// The node's configuration: the core's parameters plus timing, frames and the
 /// initial state. Units in brackets.
-struct NodeConfig
+struct SimulatorConfig
 {
   Parameters params;
   SimulatorOptions options;          ///< time_step = 1 / physics_rate, model, integrator
@@ -73,11 +73,11 @@ struct ConfigProblem
 /// Reads and validates the configuration from `tree`, the parameter tree of the
 /// node's private namespace `ns` (used only to resolve key names in messages).
 /// Returns every problem found; the config is usable only when none is.
-std::vector<ConfigProblem> loadNodeConfig(const XmlRpc::XmlRpcValue& tree, const std::string& ns, NodeConfig* config);
+std::vector<ConfigProblem> loadSimulatorConfig(const XmlRpc::XmlRpcValue& tree, const std::string& ns, SimulatorConfig* config);
 
 /// The configured initial state: initial_position, initial_rpy (eq. 3) and
 /// initial_rotor_speeds, at rest.
-State initialState(const NodeConfig& config);
+State initialState(const SimulatorConfig& config);
 
 /// Keys in `tree` that the node does not know (likely typos), resolved.
 std::vector<std::string> unknownKeys(const XmlRpc::XmlRpcValue& tree, const std::string& ns);

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "quadcopter_sim/ros/node_config.h"
+#include "quadcopter_sim/ros/simulator_config.h"
 
 namespace quadcopter_sim
 {
@@ -68,10 +68,10 @@ XmlRpcValue defaults()
   return t;
 }
 
-std::vector<ConfigProblem> load(const XmlRpcValue& tree, NodeConfig* config = nullptr)
+std::vector<ConfigProblem> load(const XmlRpcValue& tree, SimulatorConfig* config = nullptr)
 {
-  NodeConfig scratch;
-  return loadNodeConfig(tree, kNs, config ? config : &scratch);
+  SimulatorConfig scratch;
+  return loadSimulatorConfig(tree, kNs, config ? config : &scratch);
 }
 
 /// Exactly one problem, for `key`, whose reason contains `words`.
@@ -83,9 +83,9 @@ void expectOneProblem(const XmlRpcValue& tree, const std::string& key, const std
   EXPECT_NE(problems[0].reason.find(words), std::string::npos) << problems[0].reason;
 }
 
-TEST(NodeConfig, DefaultsLoad)
+TEST(SimulatorConfig, DefaultsLoad)
 {
-  NodeConfig c;
+  SimulatorConfig c;
   const auto problems = load(defaults(), &c);
   ASSERT_TRUE(problems.empty()) << formatConfigProblems(problems);
   EXPECT_EQ(c.params.mass, 0.468);
@@ -100,14 +100,14 @@ TEST(NodeConfig, DefaultsLoad)
   EXPECT_FALSE(c.publish_clock);
 }
 
-TEST(NodeConfig, OptionalKeysOverride)
+TEST(SimulatorConfig, OptionalKeysOverride)
 {
   XmlRpcValue t = defaults();
   t["gyro_rotor_inertia"] = 1e-5;
   t["tf_rate"] = 50.0;
   t["initial_position"] = list({ 1.0, 2.0, 3.0 });
   t["model"] = "euler_lagrange";
-  NodeConfig c;
+  SimulatorConfig c;
   ASSERT_TRUE(load(t, &c).empty());
   EXPECT_EQ(c.params.gyro_rotor_inertia, 1e-5);
   EXPECT_EQ(c.tf_rate, 50.0);
@@ -115,7 +115,7 @@ TEST(NodeConfig, OptionalKeysOverride)
   EXPECT_EQ(c.options.model, DynamicsModel::kEulerLagrange);
 }
 
-TEST(NodeConfig, SensorNoiseAndDisturbancesLoad)
+TEST(SimulatorConfig, SensorNoiseAndDisturbancesLoad)
 {
   XmlRpcValue t = defaults();
   t["seed"] = 7;
@@ -124,7 +124,7 @@ TEST(NodeConfig, SensorNoiseAndDisturbancesLoad)
   t["odometry_sensor"]["enabled"] = true;
   t["odometry_sensor"]["position_noise"] = list({ 0.1, 0.1, 0.2 });
   t["wind"] = list({ 1.0, -2.0, 0.0 });
-  NodeConfig c;
+  SimulatorConfig c;
   ASSERT_TRUE(load(t, &c).empty()) << formatConfigProblems(load(t));
   EXPECT_EQ(c.seed, 7u);
   EXPECT_EQ(c.imu_noise.gyroscope.noise_density, Eigen::Vector3d(1e-4, 2e-4, 3e-4));
@@ -133,28 +133,28 @@ TEST(NodeConfig, SensorNoiseAndDisturbancesLoad)
   EXPECT_EQ(c.odometry_noise.position_noise.z(), 0.2);
   EXPECT_EQ(c.wind, Eigen::Vector3d(1.0, -2.0, 0.0));
   // Absent: noise-free.
-  NodeConfig d;
+  SimulatorConfig d;
   ASSERT_TRUE(load(defaults(), &d).empty());
   EXPECT_TRUE(d.imu_noise.isNoiseFree());
   EXPECT_TRUE(d.odometry_noise.isNoiseFree());
   EXPECT_FALSE(d.odometry_sensor_enabled);
 }
 
-TEST(NodeConfig, IntegersAreAcceptedForReals)
+TEST(SimulatorConfig, IntegersAreAcceptedForReals)
 {
   XmlRpcValue t = defaults();
   t["mass"] = 1;
   t["physics_rate"] = 500;
   t["clock_rate"] = 500;
   t["initial_position"][2] = 2;
-  NodeConfig c;
+  SimulatorConfig c;
   ASSERT_TRUE(load(t, &c).empty()) << formatConfigProblems(load(t));
   EXPECT_EQ(c.params.mass, 1.0);
   EXPECT_EQ(c.physics_rate, 500.0);
   EXPECT_EQ(c.initial_position.z(), 2.0);
 }
 
-TEST(NodeConfig, EachBadValueIsNamedWithItsReason)
+TEST(SimulatorConfig, EachBadValueIsNamedWithItsReason)
 {
   XmlRpcValue t = defaults();
   t["mass"] = "heavy";
@@ -300,7 +300,7 @@ TEST(NodeConfig, EachBadValueIsNamedWithItsReason)
   expectOneProblem(t, "inertia/zz", "exceeds the sum of the other two");
 }
 
-TEST(NodeConfig, MissingKeysAreAllReportedAtOnce)
+TEST(SimulatorConfig, MissingKeysAreAllReportedAtOnce)
 {
   XmlRpcValue t = defaults();
   XmlRpcValue smaller;
@@ -321,17 +321,17 @@ TEST(NodeConfig, MissingKeysAreAllReportedAtOnce)
   EXPECT_GE(load(XmlRpcValue()).size(), 20u);
 }
 
-TEST(NodeConfig, NothingIsLoadedWhenSomethingIsWrong)
+TEST(SimulatorConfig, NothingIsLoadedWhenSomethingIsWrong)
 {
   XmlRpcValue t = defaults();
   t["mass"] = 2.0;
   t["odom_rate"] = "fast";
-  NodeConfig c;
+  SimulatorConfig c;
   EXPECT_FALSE(load(t, &c).empty());
   EXPECT_EQ(c.params.mass, Parameters().mass);  // untouched, not half-loaded
 }
 
-TEST(NodeConfig, UnknownKeysAreFound)
+TEST(SimulatorConfig, UnknownKeysAreFound)
 {
   XmlRpcValue t = defaults();
   t["mas"] = 1.0;
