@@ -6,9 +6,12 @@ project(quadcopter_sim)
 #catkin_lint: ignore uninstalled_script
 
 # Optimised by default: a simulator built without optimisation is ten times slower.
+# Only when no build type is given, and only for this package's targets (directory
+# scope, not the cache): under catkin_make every package of the workspace shares one
+# CMake cache, and the build type chosen for the workspace stays as it is.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-  #catkin_lint: ignore_once global_var_collision
-  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+  message(STATUS "${PROJECT_NAME}: no CMAKE_BUILD_TYPE given; its targets are built with -O3 -DNDEBUG (as Release)")
+  add_compile_options(-O3 -DNDEBUG)
 endif()
 
 set(CMAKE_CXX_STANDARD 17)
@@ -35,6 +38,7 @@ if(${PROJECT_NAME}_SANITIZE)
 endif()
 
 find_package(catkin REQUIRED COMPONENTS
+  diagnostic_msgs
   diagnostic_updater
   geometry_msgs
   message_generation
@@ -54,17 +58,40 @@ find_package(catkin REQUIRED COMPONENTS
 )
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
+# yaml-cpp's CMake config names an imported target only; catkin_package() exports a
+# DEPENDS entry through <name>_INCLUDE_DIRS and <name>_LIBRARIES, so give it the file.
+find_library(yaml-cpp_LIBRARIES NAMES yaml-cpp REQUIRED)
+set(yaml-cpp_INCLUDE_DIRS ${YAML_CPP_INCLUDE_DIR})
 find_package(Boost REQUIRED COMPONENTS program_options)
 
 add_message_files(FILES RotorSpeeds.msg)
 add_service_files(FILES SetState.srv)
 generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 
+# Everything the installed headers and libraries need (include/quadcopter_sim/ros/*.h:
+# diagnostic_updater and its messages, the message packages, rosbag for bag_writer.h,
+# tf2_ros and tf2_msgs, yaml-cpp for the offline library), so a package that uses them
+# needs only find_package(catkin REQUIRED COMPONENTS quadcopter_sim).
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ${PROJECT_NAME}_core ${PROJECT_NAME}_offline ${PROJECT_NAME}_ros
-  CATKIN_DEPENDS diagnostic_updater geometry_msgs message_runtime nav_msgs nodelet roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2_ros visualization_msgs
-  DEPENDS EIGEN3
+  CATKIN_DEPENDS
+    diagnostic_msgs
+    diagnostic_updater
+    geometry_msgs
+    message_runtime
+    nav_msgs
+    nodelet
+    rosbag
+    roscpp
+    rosgraph_msgs
+    sensor_msgs
+    std_msgs
+    std_srvs
+    tf2_msgs
+    tf2_ros
+    visualization_msgs
+  DEPENDS EIGEN3 yaml-cpp
 )
 
 include_directories(include)
@@ -182,9 +209,7 @@ if(CATKIN_ENABLE_TESTING)
 
   # The node, through rostest.
   find_package(rostest REQUIRED)
-  find_package(diagnostic_msgs REQUIRED)
   add_executable(test_node_behaviour EXCLUDE_FROM_ALL test/ros/test_node_behaviour.cpp)
-  target_include_directories(test_node_behaviour SYSTEM PRIVATE ${diagnostic_msgs_INCLUDE_DIRS})
   target_link_libraries(test_node_behaviour ${PROJECT_NAME}_ros ${catkin_LIBRARIES} ${GTEST_LIBRARIES})
   add_dependencies(test_node_behaviour ${PROJECT_NAME}_node)
   add_dependencies(tests test_node_behaviour)
@@ -222,7 +247,6 @@ if(CATKIN_ENABLE_TESTING)
   # Reliability: a flood of commands, diagnostics, bad service requests, a soak run
   # (docs/reliability.md).
   add_executable(test_reliability EXCLUDE_FROM_ALL test/ros/test_reliability.cpp)
-  target_include_directories(test_reliability SYSTEM PRIVATE ${diagnostic_msgs_INCLUDE_DIRS})
   target_link_libraries(test_reliability ${catkin_LIBRARIES} ${GTEST_LIBRARIES})
   add_dependencies(test_reliability ${PROJECT_NAME}_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
   add_dependencies(tests test_reliability)

@@ -18,6 +18,7 @@
   <build_depend>message_generation</build_depend>
   <build_depend>tf2_eigen</build_depend>
 
+  <depend>diagnostic_msgs</depend>
   <depend>diagnostic_updater</depend>
   <depend>geometry_msgs</depend>
   <depend>nav_msgs</depend>
@@ -35,13 +36,13 @@
   <depend>yaml-cpp</depend>
   <depend>boost</depend>
 
+  <build_export_depend>message_runtime</build_export_depend>
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>rviz</exec_depend>
 
-  <test_depend>diagnostic_msgs</test_depend>
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>rospy</test_depend>
