@@ -1,40 +1,20 @@
-// Which outputs are due after a physics step, derived from the step count only
-// (never from a clock), so the node, lockstep and offline runs publish the same
-// messages at the same simulated times.
+// The node's view of the output schedule: the core's (quadcopter_sim/output_schedule.h)
+// for the four streams every node publishes, read from its configuration.
 #pragma once
 
-#include <cmath>
 #include <cstdint>
 
+#include "quadcopter_sim/output_schedule.h"
 #include "quadcopter_sim/ros/simulator_config.h"
 
 namespace quadcopter_sim
 {
 namespace ros_layer
 {
-struct DueOutputs
-{
-  bool odom = false;
-  bool imu = false;
-  bool tf = false;
-  bool rotor_speeds = false;
-  bool any() const { return odom || imu || tf || rotor_speeds; }
-};
+using quadcopter_sim::DueOutputs;
+using quadcopter_sim::isDue;
 
-/// True when output number k of a stream at `rate` falls at step `step`: output
-/// k is due at the first step n with n >= k * physics_rate / rate. This gives the
-/// exact average rate also when physics_rate / rate is not an integer. Step 0 (the
-/// initial state) has every output due.
-inline bool isDue(std::uint64_t step, double rate, double physics_rate)
-{
-  if (step == 0)
-    return true;
-  const double ratio = rate / physics_rate;
-  const auto now = static_cast<std::uint64_t>(std::floor(static_cast<double>(step) * ratio + 1e-9));
-  const auto before = static_cast<std::uint64_t>(std::floor(static_cast<double>(step - 1) * ratio + 1e-9));
-  return now != before;
-}
-
+/// odom, imu, tf and rotor_speeds due at `step` (the other flags false).
 inline DueOutputs dueOutputs(const SimulatorConfig& config, std::uint64_t step)
 {
   DueOutputs due;

@@ -1,0 +1,132 @@
+// Which outputs are due after a physics step, for every stream of a vehicle (odom,
+// imu, tf, rotor_speeds, odometry_sensor, markers, clock). Derived from the step count
+// only, never from a clock, so the node in every time mode, lockstep, the offline tool
+// and the swarm publish the same messages at the same simulated times. ROS-free.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "quadcopter_sim/parameters.h"
+
+namespace quadcopter_sim
+{
+/// True when output number k of a stream at `rate` falls at step `step`: output k is
+/// due at the first step n with n >= k * physics_rate / rate. This gives the exact
+/// average rate also when physics_rate / rate is not an integer. Step 0 (the initial
+/// state) has every output due. `rate` and `physics_rate` [Hz], 0 < rate <= physics_rate.
+inline bool isDue(std::uint64_t step, double rate, double physics_rate)
+{
+  if (step == 0)
+    return true;
+  const double ratio = rate / physics_rate;
+  const auto now = static_cast<std::uint64_t>(std::floor(static_cast<double>(step) * ratio + 1e-9));
+  const auto before = static_cast<std::uint64_t>(std::floor(static_cast<double>(step - 1) * ratio + 1e-9));
+  return now != before;
+}
+
+/// The output streams of one vehicle.
+enum class OutputStream : int
+{
+  kOdom = 0,         ///< ground-truth odometry (odom)
+  kImu,              ///< IMU sample (imu); advances the IMU noise model
+  kTf,               ///< world -> body transform (tf)
+  kRotorSpeeds,      ///< measured rotor speeds (rotor_speeds)
+  kOdometrySensor,   ///< noisy odometry (odometry_sensor/odom); advances its noise model
+  kMarkers,          ///< airframe markers (markers)
+  kClock,            ///< the simulated time (/clock), when the process is the time source
+};
+constexpr int kOutputStreamCount = 7;
+/// The stream's name as in the ROS topics and keys: "odom", "imu", "tf",
+/// "rotor_speeds", "odometry_sensor", "markers", "clock".
+const char* toString(OutputStream stream);
+
+/// The streams due at one step. Plain flags, so that filling and reading them costs
+/// nothing worth measuring.
+struct DueOutputs
+{
+  bool odom = false;
+  bool imu = false;
+  bool tf = false;
+  bool rotor_speeds = false;
+  bool odometry_sensor = false;
+  bool markers = false;
+  bool clock = false;
+
+  bool any() const { return odom || imu || tf || rotor_speeds || odometry_sensor || markers || clock; }
+  bool operator[](OutputStream stream) const;
+  bool& operator[](OutputStream stream);
+  /// Messages these flags stand for (one per set flag).
+  int count() const;
+};
+
+/// Rates of every stream [Hz] and whether the optional ones are on. Defaults are those
+/// of config/default.yaml (tf and rotor_speeds default to odom's rate there).
+struct OutputRates
+{
+  double physics_rate = 1000.0;  ///< steps per simulated second [Hz]; the schedule's unit
+  double odom = 100.0;
+  double imu = 200.0;
+  double tf = 100.0;
+  double rotor_speeds = 100.0;
+  double odometry_sensor = 100.0;
+  double markers = 20.0;
+  double clock = 1000.0;
+  bool odometry_sensor_enabled = false;  ///< key odometry_sensor/enabled
+  bool markers_enabled = false;          ///< key markers/enabled
+  bool clock_enabled = false;            ///< key publish_clock
+
+  /// Every problem: a physics_rate that is not finite and positive, a stream rate that
+  /// is not in (0, physics_rate]. Fields are named by their ROS keys (physics_rate,
+  /// odom_rate, imu_rate, tf_rate, rotor_speeds_rate, odometry_sensor/rate,
+  /// markers/rate, clock_rate); a disabled stream's rate is still checked.
+  std::vector<ParameterProblem> validate() const;
+};
+
+/// The output schedule of a vehicle (or of a swarm whose vehicles share rates): for
+/// every step k, which streams are due (isDue() of each enabled stream). Stateless
+/// apart from the rates: any step may be asked in any order, and the answer depends on
+/// the step count alone.
+///
+/// The clock stream gives the rate of /clock only. The pacer adds what depends on
+/// history: publishing /clock at the start and after each lockstep period, and never
+/// twice for one step.
+class OutputSchedule
+{
+ public:
+  /// Every stream disabled: nothing is ever due.
+  OutputSchedule() = default;
+  /// Throws std::invalid_argument, listing every problem of rates.validate().
+  explicit OutputSchedule(const OutputRates& rates);
+
+  const OutputRates& rates() const { return rates_; }
+  /// True when `stream` is published at all (odom, imu, tf and rotor_speeds always are).
+  bool enabled(OutputStream stream) const { return enabled_[static_cast<int>(stream)]; }
+  /// The stream's rate [Hz] (also of a disabled stream).
+  double rate(OutputStream stream) const { return rate_[static_cast<int>(stream)]; }
+
+  /// True when `stream` is enabled and due at `step` (every enabled stream at step 0).
+  bool isDue(OutputStream stream, std::uint64_t step) const
+  {
+    const int i = static_cast<int>(stream);
+    return enabled_[i] && quadcopter_sim::isDue(step, rate_[i], rates_.physics_rate);
+  }
+  /// Every stream due at `step`.
+  DueOutputs due(std::uint64_t step) const;
+  /// True when some enabled stream is due at `step`.
+  bool anyDue(std::uint64_t step) const;
+  /// The first step n > `step` at which some stream is due: the step a pacer that
+  /// wakes only for outputs sleeps until. The maximum of std::uint64_t when no stream
+  /// is enabled. Computed per stream from its rate (no scan over the steps between),
+  /// and equal to the first n > step with anyDue(n).
+  std::uint64_t nextOutputStep(std::uint64_t step) const;
+
+ private:
+  OutputRates rates_ { 1000.0, 100.0, 200.0, 100.0, 100.0, 100.0, 20.0, 1000.0, false, false, false };
+  double rate_[kOutputStreamCount] = { 100.0, 200.0, 100.0, 100.0, 100.0, 20.0, 1000.0 };
+  bool enabled_[kOutputStreamCount] = {};
+};
+
+}  // namespace quadcopter_sim

@@ -1,0 +1,323 @@
+// One simulated vehicle with everything that belongs to it and not to a front end:
+// the Simulator (Luukkonen's model), the IMU and odometry noise models, wind and the
+// timed external wrench, the command watchdog, plausibility bounds and the counters.
+// Every input is answered with accepted / clamped / rejected and a reason.
+//
+// ROS-free (Eigen and the standard library). Time is simulated time in seconds; the
+// vehicle never reads a clock. The node (every time mode), the offline tool and the
+// swarm step Vehicles, so the rules of the simulation live here once.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "quadcopter_sim/imu_model.h"
+#include "quadcopter_sim/output_schedule.h"
+#include "quadcopter_sim/parameters.h"
+#include "quadcopter_sim/simulator.h"
+#include "quadcopter_sim/state.h"
+
+namespace quadcopter_sim
+{
+/// Plausibility bounds. An input beyond them is rejected (with the bound in the
+/// reason); a state that leaves them in flight is reported once per excursion
+/// (Vehicle::boundExcursion()). Generous: they catch hostile or broken input (a wind
+/// of 1e300 m/s), not aggressive flight. Keys limits/<field> (validate()).
+struct VehicleLimits
+{
+  /// Largest |position| [m]. 100 km: far beyond any flight the model is meant for,
+  /// and where a double still resolves 1.5e-11 m.
+  double max_position = 1e5;
+  /// Largest |velocity| [m/s]. Table 1's vehicle flies at most ~48 m/s (full thrust
+  /// against drag) and falls at 18 m/s; 1 km/s (Mach 3) leaves room for any vehicle
+  /// and for external forces.
+  double max_velocity = 1e3;
+  /// Largest |nu| [rad/s]. The model has no rotational damping, so sustained full
+  /// differential thrust can spin Table 1's vehicle up to this in ~7 s (138 rad/s^2
+  /// in roll); at 1 kHz a body at 1000 rad/s turns 1 rad per step, about where RK4
+  /// stops representing the rotation well. Real propellers break long before.
+  double max_body_rate = 1e3;
+  /// Largest |wind| [m/s]: above the strongest gust ever measured (113 m/s).
+  double max_wind = 200.0;
+  /// Largest |external force| [N]: ~2000 times Table 1's weight.
+  double max_external_force = 1e4;
+  /// Largest |external torque| [N m]: ~1500 times Table 1's largest rotor torque.
+  double max_external_torque = 1e3;
+
+  /// Every problem (a bound that is not finite and positive), each naming its key,
+  /// e.g. "limits/max_wind".
+  std::vector<ParameterProblem> validate() const;
+};
+
+/// Frame of an external wrench (and of wind, which is world-frame only).
+enum class WrenchFrame
+{
+  kWorld,  ///< force and torque in the world frame
+  kBody    ///< force and torque in the body frame, turning with the vehicle
+};
+
+/// Everything a Vehicle needs. Units in brackets; defaults are config/default.yaml's.
+struct VehicleConfig
+{
+  Parameters params;
+  /// time_step must equal 1 / outputs.physics_rate (the loader derives it so).
+  SimulatorOptions options;
+  /// Rates of the output streams; outputs.imu is the IMU model's sample rate, and the
+  /// schedule of schedule() comes from here.
+  OutputRates outputs;
+  /// The state at start and after reset(); its rotor speeds are also the initial
+  /// command [rad/s]. Must pass the checks of setState().
+  State initial_state;
+  /// Watchdog: with no accepted command for this long [s of simulated time], the
+  /// command becomes zero (counted, StepEvents::command_timeout). 0 = never; lockstep
+  /// and offline runs pass 0 (their commands are the schedule).
+  double command_timeout = 0.0;
+  /// Seeds the IMU and odometry noise models (each mixes in a constant of its own).
+  std::uint64_t seed = 0;
+  ImuNoiseParameters imu_noise;
+  OdometryNoiseParameters odometry_noise;
+  /// World-frame air velocity at start and after reset() [m/s].
+  Eigen::Vector3d wind = Eigen::Vector3d::Zero();
+  /// How long an external wrench acts [s]; 0 = until the next one.
+  double wrench_duration = 0.0;
+  VehicleLimits limits;
+  /// Frame names that the frame ids of wind and wrench inputs are checked against (an
+  /// empty frame id means the world frame).
+  std::string world_frame = "world";
+  std::string base_frame = "base_link";
+
+  /// Every problem of the parameters, options, rates, noise, limits, command_timeout,
+  /// wrench_duration, wind and initial state, each naming its ROS key (the initial
+  /// state as "initial_state"); empty when a Vehicle can be built from it.
+  std::vector<ParameterProblem> validate() const;
+};
+
+/// What a Vehicle did with an input.
+enum class InputStatus
+{
+  kAccepted,  ///< taken as given
+  kClamped,   ///< taken, limited to what the vehicle can do (rotor speeds above max)
+  kRejected   ///< refused; nothing changed except the rejection counter
+};
+/// "accepted", "clamped", "rejected".
+const char* toString(InputStatus status);
+
+/// The answer to an input, tf2-style: the reason says what was wrong, with the
+/// offending value and the bound or key it broke. Empty when accepted. A rejection's
+/// reason starts with "rejected: ", a clamp's with "clamped: ", so it can be shown to
+/// the sender as it is (the set_state service's message).
+struct InputResult
+{
+  InputStatus status = InputStatus::kAccepted;
+  std::string reason;
+
+  /// True unless rejected: the input took effect.
+  bool applied() const { return status != InputStatus::kRejected; }
+};
+
+/// A set_state request, as quadcopter_sim/SetState carries it: the twist in the body
+/// frame, the quaternion as sent (checked for unit norm, then normalised).
+struct StateRequest
+{
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();               ///< world [m]
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  ///< body -> world
+  Eigen::Vector3d body_velocity = Eigen::Vector3d::Zero();          ///< R^T d(xi)/dt [m/s]
+  Eigen::Vector3d body_rates = Eigen::Vector3d::Zero();             ///< nu [rad/s]
+  Eigen::Vector4d rotor_speeds = Eigen::Vector4d::Zero();           ///< also the new command [rad/s]
+};
+
+/// What happened in one step(), for the front end to log. All false in an ordinary step.
+struct StepEvents
+{
+  bool command_timeout = false;    ///< the watchdog set the command to zero before this step
+  bool numerical_failure = false;  ///< this step was not finite; the state before it was kept
+  bool singular_step = false;      ///< Euler-Lagrange fell back to Newton-Euler in this step
+  bool bound_excursion = false;    ///< the state left the bounds in this step (once per excursion)
+  bool any() const { return command_timeout || numerical_failure || singular_step || bound_excursion; }
+};
+
+/// Counters since construction (reset() does not clear them).
+struct VehicleCounters
+{
+  std::uint64_t steps = 0;
+  std::uint64_t accepted_commands = 0;  ///< accepted as given
+  std::uint64_t clamped_commands = 0;   ///< accepted, clamped to max_rotor_speed
+  std::uint64_t rejected_commands = 0;
+  std::uint64_t command_timeouts = 0;
+  std::uint64_t rejected_disturbances = 0;   ///< wind and wrench inputs refused
+  std::uint64_t rejected_state_requests = 0;
+  std::uint64_t resets = 0;
+  std::uint64_t numerical_failures = 0;  ///< Simulator::numericalFailures()
+  std::uint64_t singular_steps = 0;      ///< Simulator::singularSteps()
+  std::uint64_t bound_excursions = 0;    ///< times the state left the bounds in flight
+};
+
+/// The outputs of one step: the true state and the sensor samples that were due.
+/// Filled in place by Vehicle::sample() (no allocation), converted to messages by
+/// the front end (the covariances from imuModel() / odometryModel()).
+struct VehicleSample
+{
+  std::uint64_t step = 0;  ///< the step the outputs describe
+  double time = 0.0;       ///< its simulated time [s]; every stamp is this time
+  State state;             ///< the truth: odom, tf, rotor_speeds, markers
+  bool has_imu = false;
+  ImuSample imu;
+  bool has_odometry_sensor = false;
+  OdometrySample odometry_sensor;
+};
+
+/// One vehicle. Movable, so std::vector<Vehicle> works; a copy clones the random
+/// generators too (it goes on with the same samples as the original). step() and
+/// sample() allocate nothing; an input allocates only for its reason text.
+///
+/// Order of one physics step, as the node has always done it:
+///   1. watchdog: with command_timeout > 0, no accepted command for command_timeout
+///      seconds -> command zero (once, until the next accepted command);
+///   2. disturbance: the wrench ends when its duration is over; wind plus the wrench
+///      at the current attitude (a body-frame wrench turns with the vehicle) go to
+///      the simulator;
+///   3. Simulator::step() (eqs. (9)-(11), or (13)-(20) corrected, with RK4);
+///   4. bounds: the new state checked against limits.
+/// Inputs between steps take effect at the next step.
+class Vehicle
+{
+ public:
+  /// Throws std::invalid_argument listing every problem of config.validate().
+  explicit Vehicle(const VehicleConfig& config);
+
+  Vehicle(Vehicle&&) = default;
+  Vehicle& operator=(Vehicle&&) = default;
+  Vehicle(const Vehicle&) = default;
+  Vehicle& operator=(const Vehicle&) = default;
+
+  // --- inputs -------------------------------------------------------------------
+  /// Rotor speed command [rad/s], index 0..3 = rotor 1..4, held until the next.
+  /// Rejected (previous command kept) when an entry is non-finite or negative; clamped
+  /// when an entry exceeds max_rotor_speed. Accepted and clamped commands feed the
+  /// watchdog.
+  InputResult setCommand(const Eigen::Vector4d& rotor_speeds);
+  /// The answer setCommand() would give, without applying or counting anything (the
+  /// lockstep pacer queues only commands that will be taken).
+  InputResult checkCommand(const Eigen::Vector4d& rotor_speeds) const;
+
+  /// World-frame air velocity [m/s], held until the next (reset() restores
+  /// config.wind). `frame_id`: empty or world_frame; anything else is rejected.
+  /// Rejected when non-finite or |wind| > limits.max_wind.
+  InputResult setWind(const Eigen::Vector3d& wind, const std::string& frame_id = std::string());
+
+  /// External force [N] and torque [N m] in `frame`, acting from the next step for
+  /// wrench_duration seconds (0: until the next wrench), replacing any earlier one.
+  /// Rejected when non-finite or beyond limits.max_external_force / _torque.
+  InputResult applyWrench(const Eigen::Vector3d& force, const Eigen::Vector3d& torque, WrenchFrame frame);
+  /// The same with the frame given by name: empty or world_frame = kWorld, base_frame
+  /// = kBody; anything else is rejected.
+  InputResult applyWrench(const Eigen::Vector3d& force, const Eigen::Vector3d& torque, const std::string& frame_id);
+
+  /// Replaces the state (simulated time keeps running) and the command (the request's
+  /// rotor speeds), and restarts the watchdog. Rejected when a value is non-finite, the
+  /// quaternion is not of unit norm (|1 - |q|| > 1e-6), a rotor speed is outside [0,
+  /// max_rotor_speed], the position is below the ground plane, or the position,
+  /// velocity or body rates are beyond the limits.
+  InputResult setState(const StateRequest& request);
+  /// The answer setState() would give, without applying or counting anything.
+  InputResult checkState(const StateRequest& request) const;
+
+  /// Back to the initial state, command and wind, no wrench, the watchdog restarted,
+  /// and the noise models re-seeded (the same samples as from the start). Simulated
+  /// time and the step count keep running (a clock going back would make tf buffers
+  /// downstream drop their data). Counters are kept. Always accepted.
+  InputResult reset();
+
+  // --- stepping and sampling ----------------------------------------------------
+  /// One physics step (see the class comment).
+  StepEvents step();
+  /// The outputs due at the current step: the state, an IMU sample when due.imu, a
+  /// noisy odometry sample when due.odometry_sensor. Call it exactly once for each step
+  /// with outputs due, in step order: each sample advances its noise model, so the
+  /// same seed gives the same samples in every front end (the node's historic order:
+  /// the IMU first, then the odometry sensor). The other flags of `due` are ignored.
+  void sample(const DueOutputs& due, VehicleSample* out);
+  /// sample() with schedule().due(stepCount()).
+  void sampleDue(VehicleSample* out) { sample(schedule_.due(stepCount()), out); }
+
+  // --- state and status ---------------------------------------------------------
+  const State& state() const { return simulator_.state(); }
+  /// Simulated time [s]: time_step x steps since construction.
+  double time() const { return simulator_.time(); }
+  /// Physics steps since construction (not reset by reset()); the output schedule's step.
+  std::uint64_t stepCount() const { return simulator_.stepCount(); }
+  /// The command in use (after clamping; zero after a timeout) [rad/s].
+  const Eigen::Vector4d& command() const { return simulator_.command(); }
+  const Eigen::Vector3d& wind() const { return wind_; }
+  /// True while an external wrench acts (until its duration ends or the next reset()).
+  bool wrenchActive() const { return wrench_.active; }
+  /// True from a watchdog timeout to the next accepted command.
+  bool timedOut() const { return timed_out_; }
+  /// Simulated time since the last accepted command (or start, reset, set_state) [s].
+  double commandAge() const { return simulator_.time() - last_command_time_; }
+  /// Accelerometer truth R^T (d^2 xi/dt^2 + g e_z) at the current state [m/s^2].
+  Eigen::Vector3d specificForce() const { return simulator_.specificForce(); }
+
+  /// Empty while the state has stayed within the limits; afterwards the reason of the
+  /// first excursion ("... at t = 12.5 s: |velocity| = 1200 m/s exceeds
+  /// limits/max_velocity = 1000 m/s"). Latched for the vehicle's life, as numerical
+  /// failures are: /diagnostics stays ERROR.
+  const std::string& boundExcursion() const { return bound_excursion_; }
+  /// True while the state is beyond the limits (a new excursion is counted only after
+  /// it has come back, e.g. by reset() or setState()).
+  bool outOfBounds() const { return out_of_bounds_; }
+
+  VehicleCounters counters() const;
+
+  const VehicleConfig& config() const { return config_; }
+  const OutputSchedule& schedule() const { return schedule_; }
+  const Simulator& simulator() const { return simulator_; }
+  /// For the IMU message's covariances.
+  const ImuModel& imuModel() const { return imu_model_; }
+  /// For the noisy odometry message's covariances.
+  const OdometryNoiseModel& odometryModel() const { return odometry_model_; }
+
+ private:
+  struct ExternalWrench
+  {
+    bool active = false;
+    WrenchFrame frame = WrenchFrame::kWorld;
+    Eigen::Vector3d force = Eigen::Vector3d::Zero();   ///< [N], in `frame`
+    Eigen::Vector3d torque = Eigen::Vector3d::Zero();  ///< [N m], in `frame`
+    double until = 0.0;  ///< simulated time it ends [s]; unused for wrench_duration 0
+  };
+
+  /// Ends the wrench when its time is over, and gives the simulator the disturbance of
+  /// now (wind, the wrench at the current attitude) when it may have changed.
+  void updateDisturbance();
+  /// The reason text of a state beyond the limits, or empty.
+  std::string checkBounds(const Eigen::Vector3d& position, const Eigen::Vector3d& velocity,
+                          const Eigen::Vector3d& body_rates) const;
+  InputResult reject(std::string reason, std::uint64_t* counter);
+
+  VehicleConfig config_;
+  OutputSchedule schedule_;
+  Simulator simulator_;
+  ImuModel imu_model_;
+  OdometryNoiseModel odometry_model_;
+  Eigen::Vector3d wind_ = Eigen::Vector3d::Zero();
+  ExternalWrench wrench_;
+  /// The disturbance given to the simulator may be stale: wind or wrench changed, or
+  /// a wrench acts (it turns with the attitude, in one of the two frames).
+  bool disturbance_dirty_ = true;
+  double last_command_time_ = 0.0;  ///< simulated time of the last accepted command [s]
+  bool timed_out_ = false;
+  bool out_of_bounds_ = false;
+  std::string bound_excursion_;
+  double max_position2_ = 0.0, max_velocity2_ = 0.0, max_body_rate2_ = 0.0;  ///< squared limits
+  std::string clamped_reason_;  ///< made once: a saturating controller clamps often
+  VehicleCounters counters_;
+  std::uint64_t reported_singular_steps_ = 0;
+  std::uint64_t reported_numerical_failures_ = 0;
+};
+
+}  // namespace quadcopter_sim
