@@ -75,10 +75,13 @@ include_directories(SYSTEM ${EIGEN3_INCLUDE_DIRS} ${catkin_INCLUDE_DIRS})
 add_library(${PROJECT_NAME}_core
   src/core/controller.cpp
   src/core/imu_model.cpp
+  src/core/output_schedule.cpp
   src/core/parameters.cpp
   src/core/rotation.cpp
   src/core/simulator.cpp
   src/core/state.cpp
+  src/core/vehicle.cpp
+  src/core/wall_clock_schedule.cpp
 )
 
 # ---------------------------------------------------------------------------
@@ -163,6 +166,9 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_euler_lagrange.cpp
     test/core/test_controller.cpp
     test/core/test_imu_model.cpp
+    test/core/test_output_schedule.cpp
+    test/core/test_vehicle.cpp
+    test/core/test_wall_clock_schedule.cpp
   )
   target_link_libraries(test_core ${PROJECT_NAME}_core)
 

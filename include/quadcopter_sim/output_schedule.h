@@ -13,30 +13,42 @@
 
 namespace quadcopter_sim
 {
+namespace schedule_detail
+{
+/// The number of outputs of a stream with rate / physics_rate = `ratio` that fall at or
+/// before step `step` (not counting the one at step 0): floor(step * ratio + 1e-9). The
+/// 1e-9 keeps a product such as 5 * 0.2 that rounds to just below an integer on the
+/// right side.
+inline std::uint64_t outputIndex(std::uint64_t step, double ratio)
+{
+  return static_cast<std::uint64_t>(std::floor(static_cast<double>(step) * ratio + 1e-9));
+}
+/// isDue() with the ratio rate / physics_rate given.
+inline bool isDueAtRatio(std::uint64_t step, double ratio)
+{
+  return step == 0 || outputIndex(step, ratio) != outputIndex(step - 1, ratio);
+}
+}  // namespace schedule_detail
+
 /// True when output number k of a stream at `rate` falls at step `step`: output k is
 /// due at the first step n with n >= k * physics_rate / rate. This gives the exact
 /// average rate also when physics_rate / rate is not an integer. Step 0 (the initial
 /// state) has every output due. `rate` and `physics_rate` [Hz], 0 < rate <= physics_rate.
 inline bool isDue(std::uint64_t step, double rate, double physics_rate)
 {
-  if (step == 0)
-    return true;
-  const double ratio = rate / physics_rate;
-  const auto now = static_cast<std::uint64_t>(std::floor(static_cast<double>(step) * ratio + 1e-9));
-  const auto before = static_cast<std::uint64_t>(std::floor(static_cast<double>(step - 1) * ratio + 1e-9));
-  return now != before;
+  return schedule_detail::isDueAtRatio(step, rate / physics_rate);
 }
 
 /// The output streams of one vehicle.
 enum class OutputStream : int
 {
-  kOdom = 0,         ///< ground-truth odometry (odom)
-  kImu,              ///< IMU sample (imu); advances the IMU noise model
-  kTf,               ///< world -> body transform (tf)
-  kRotorSpeeds,      ///< measured rotor speeds (rotor_speeds)
-  kOdometrySensor,   ///< noisy odometry (odometry_sensor/odom); advances its noise model
-  kMarkers,          ///< airframe markers (markers)
-  kClock,            ///< the simulated time (/clock), when the process is the time source
+  kOdom = 0,        ///< ground-truth odometry (odom)
+  kImu,             ///< IMU sample (imu); advances the IMU noise model
+  kTf,              ///< world -> body transform (tf)
+  kRotorSpeeds,     ///< measured rotor speeds (rotor_speeds)
+  kOdometrySensor,  ///< noisy odometry (odometry_sensor/odom); advances its noise model
+  kMarkers,         ///< airframe markers (markers)
+  kClock,           ///< the simulated time (/clock), when the process is the time source
 };
 constexpr int kOutputStreamCount = 7;
 /// The stream's name as in the ROS topics and keys: "odom", "imu", "tf",
@@ -111,7 +123,7 @@ class OutputSchedule
   bool isDue(OutputStream stream, std::uint64_t step) const
   {
     const int i = static_cast<int>(stream);
-    return enabled_[i] && quadcopter_sim::isDue(step, rate_[i], rates_.physics_rate);
+    return enabled_[i] && schedule_detail::isDueAtRatio(step, ratio_[i]);
   }
   /// Every stream due at `step`.
   DueOutputs due(std::uint64_t step) const;
@@ -126,6 +138,8 @@ class OutputSchedule
  private:
   OutputRates rates_ { 1000.0, 100.0, 200.0, 100.0, 100.0, 100.0, 20.0, 1000.0, false, false, false };
   double rate_[kOutputStreamCount] = { 100.0, 200.0, 100.0, 100.0, 100.0, 20.0, 1000.0 };
+  /// rate / physics_rate of each stream: the same double isDue() computes, made once.
+  double ratio_[kOutputStreamCount] = { 0.1, 0.2, 0.1, 0.1, 0.1, 0.02, 1.0 };
   bool enabled_[kOutputStreamCount] = {};
 };
 

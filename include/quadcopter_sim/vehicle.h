@@ -148,7 +148,7 @@ struct VehicleCounters
   std::uint64_t clamped_commands = 0;   ///< accepted, clamped to max_rotor_speed
   std::uint64_t rejected_commands = 0;
   std::uint64_t command_timeouts = 0;
-  std::uint64_t rejected_disturbances = 0;   ///< wind and wrench inputs refused
+  std::uint64_t rejected_disturbances = 0;  ///< wind and wrench inputs refused
   std::uint64_t rejected_state_requests = 0;
   std::uint64_t resets = 0;
   std::uint64_t numerical_failures = 0;  ///< Simulator::numericalFailures()
@@ -288,7 +288,7 @@ class Vehicle
     WrenchFrame frame = WrenchFrame::kWorld;
     Eigen::Vector3d force = Eigen::Vector3d::Zero();   ///< [N], in `frame`
     Eigen::Vector3d torque = Eigen::Vector3d::Zero();  ///< [N m], in `frame`
-    double until = 0.0;  ///< simulated time it ends [s]; unused for wrench_duration 0
+    double until = 0.0;                                ///< simulated time it ends [s]; unused for wrench_duration 0
   };
 
   /// Ends the wrench when its time is over, and gives the simulator the disturbance of

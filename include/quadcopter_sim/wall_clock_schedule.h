@@ -118,10 +118,10 @@ class WallClockSchedule
     /// arrival when the schedule was re-anchored [s of the clock]. Lateness of the
     /// outputs of `target` is measured from here.
     double deadline = 0.0;
-    double now = 0.0;            ///< the clock at arrival [s]
-    double behind_steps = 0.0;   ///< (now - scheduled deadline) / period; negative when early
-    bool reset = false;          ///< re-anchored because behind by more than catchUpLimit()
-    bool clock_jump = false;     ///< re-anchored because the clock went back
+    double now = 0.0;           ///< the clock at arrival [s]
+    double behind_steps = 0.0;  ///< (now - scheduled deadline) / period; negative when early
+    bool reset = false;         ///< re-anchored because behind by more than catchUpLimit()
+    bool clock_jump = false;    ///< re-anchored because the clock went back
   };
   /// The pacer woke for `target`. Reads the clock once; when behind by more than
   /// catchUpLimit() steps, or when the clock reads earlier than at the previous

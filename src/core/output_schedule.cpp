@@ -1,0 +1,192 @@
+#include "quadcopter_sim/output_schedule.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace quadcopter_sim
+{
+namespace
+{
+std::string show(double value)
+{
+  std::ostringstream out;
+  out.precision(10);
+  out << value;
+  return out.str();
+}
+
+/// The first step n > `step` at which a stream of `ratio` is due: the first n with
+/// outputIndex(n) > outputIndex(step) (the index never decreases, so the steps before
+/// it are not due). Estimated from the ratio and corrected by the exact test, so the
+/// answer is the exact test's whatever the rounding of the estimate.
+std::uint64_t nextDueStep(std::uint64_t step, double ratio)
+{
+  using schedule_detail::outputIndex;
+  const std::uint64_t wanted = outputIndex(step, ratio) + 1;
+  const double estimate = std::ceil((static_cast<double>(wanted) - 1e-9) / ratio);
+  std::uint64_t n = std::max<std::uint64_t>(step + 1, estimate > 0.0 ? static_cast<std::uint64_t>(estimate) : 0);
+  while (n > step + 1 && outputIndex(n - 1, ratio) >= wanted)
+    --n;
+  while (outputIndex(n, ratio) < wanted)
+    ++n;
+  return n;
+}
+}  // namespace
+
+const char* toString(OutputStream stream)
+{
+  switch (stream)
+  {
+    case OutputStream::kOdom:
+      return "odom";
+    case OutputStream::kImu:
+      return "imu";
+    case OutputStream::kTf:
+      return "tf";
+    case OutputStream::kRotorSpeeds:
+      return "rotor_speeds";
+    case OutputStream::kOdometrySensor:
+      return "odometry_sensor";
+    case OutputStream::kMarkers:
+      return "markers";
+    case OutputStream::kClock:
+      return "clock";
+  }
+  return "unknown";
+}
+
+bool DueOutputs::operator[](OutputStream stream) const
+{
+  switch (stream)
+  {
+    case OutputStream::kOdom:
+      return odom;
+    case OutputStream::kImu:
+      return imu;
+    case OutputStream::kTf:
+      return tf;
+    case OutputStream::kRotorSpeeds:
+      return rotor_speeds;
+    case OutputStream::kOdometrySensor:
+      return odometry_sensor;
+    case OutputStream::kMarkers:
+      return markers;
+    case OutputStream::kClock:
+      break;
+  }
+  return clock;
+}
+
+bool& DueOutputs::operator[](OutputStream stream)
+{
+  switch (stream)
+  {
+    case OutputStream::kOdom:
+      return odom;
+    case OutputStream::kImu:
+      return imu;
+    case OutputStream::kTf:
+      return tf;
+    case OutputStream::kRotorSpeeds:
+      return rotor_speeds;
+    case OutputStream::kOdometrySensor:
+      return odometry_sensor;
+    case OutputStream::kMarkers:
+      return markers;
+    case OutputStream::kClock:
+      break;
+  }
+  return clock;
+}
+
+int DueOutputs::count() const
+{
+  return static_cast<int>(odom) + static_cast<int>(imu) + static_cast<int>(tf) + static_cast<int>(rotor_speeds) +
+         static_cast<int>(odometry_sensor) + static_cast<int>(markers) + static_cast<int>(clock);
+}
+
+std::vector<ParameterProblem> OutputRates::validate() const
+{
+  std::vector<ParameterProblem> problems;
+  const bool physics_ok = std::isfinite(physics_rate) && physics_rate > 0.0;
+  if (!physics_ok)
+    problems.push_back({ "physics_rate", "must be a positive rate [Hz] (got " + show(physics_rate) + ")" });
+  const struct
+  {
+    const char* key;
+    double rate;
+  } streams[] = { { "odom_rate", odom },
+                  { "imu_rate", imu },
+                  { "tf_rate", tf },
+                  { "rotor_speeds_rate", rotor_speeds },
+                  { "odometry_sensor/rate", odometry_sensor },
+                  { "markers/rate", markers },
+                  { "clock_rate", clock } };
+  for (const auto& s : streams)
+  {
+    if (!std::isfinite(s.rate) || s.rate <= 0.0)
+      problems.push_back({ s.key, "must be a positive rate [Hz] (got " + show(s.rate) + ")" });
+    else if (physics_ok && s.rate > physics_rate)
+      problems.push_back(
+          { s.key, "must not exceed physics_rate = " + show(physics_rate) + " Hz (got " + show(s.rate) + ")" });
+  }
+  return problems;
+}
+
+OutputSchedule::OutputSchedule(const OutputRates& rates) : rates_(rates)
+{
+  const std::vector<ParameterProblem> problems = rates.validate();
+  if (!problems.empty())
+    throw std::invalid_argument("invalid output rates:\n" + formatProblems(problems));
+  const double rate[kOutputStreamCount] = {
+    rates.odom, rates.imu, rates.tf, rates.rotor_speeds, rates.odometry_sensor, rates.markers, rates.clock
+  };
+  const bool enabled[kOutputStreamCount] = {
+    true, true, true, true, rates.odometry_sensor_enabled, rates.markers_enabled, rates.clock_enabled
+  };
+  for (int i = 0; i < kOutputStreamCount; ++i)
+  {
+    rate_[i] = rate[i];
+    ratio_[i] = rate[i] / rates.physics_rate;  // the division isDue() makes
+    enabled_[i] = enabled[i];
+  }
+}
+
+DueOutputs OutputSchedule::due(std::uint64_t step) const
+{
+  DueOutputs due;
+  due.odom = isDue(OutputStream::kOdom, step);
+  due.imu = isDue(OutputStream::kImu, step);
+  due.tf = isDue(OutputStream::kTf, step);
+  due.rotor_speeds = isDue(OutputStream::kRotorSpeeds, step);
+  due.odometry_sensor = isDue(OutputStream::kOdometrySensor, step);
+  due.markers = isDue(OutputStream::kMarkers, step);
+  due.clock = isDue(OutputStream::kClock, step);
+  return due;
+}
+
+bool OutputSchedule::anyDue(std::uint64_t step) const
+{
+  for (int i = 0; i < kOutputStreamCount; ++i)
+  {
+    if (enabled_[i] && schedule_detail::isDueAtRatio(step, ratio_[i]))
+      return true;
+  }
+  return false;
+}
+
+std::uint64_t OutputSchedule::nextOutputStep(std::uint64_t step) const
+{
+  std::uint64_t next = std::numeric_limits<std::uint64_t>::max();
+  for (int i = 0; i < kOutputStreamCount; ++i)
+  {
+    if (enabled_[i])
+      next = std::min(next, nextDueStep(step, ratio_[i]));
+  }
+  return next;
+}
+
+}  // namespace quadcopter_sim

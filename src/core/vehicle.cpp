@@ -1,0 +1,442 @@
+#include "quadcopter_sim/vehicle.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+namespace quadcopter_sim
+{
+namespace
+{
+/// Tolerance on |q| of a set_state request, as the Simulator's.
+constexpr double kUnitNormTolerance = 1e-6;
+/// Simulated times within this of each other are the same instant [s] (the watchdog
+/// and the wrench's end are compared with sums of time steps).
+constexpr double kTimeTolerance = 1e-12;
+/// Largest time step the Simulator accepts [s].
+constexpr double kMaxTimeStep = 0.1;
+
+std::string show(double value)
+{
+  std::ostringstream out;
+  out.precision(10);
+  out << value;
+  return out.str();
+}
+
+template <class Vector>
+std::string show(const Vector& v)
+{
+  std::string text = "[";
+  for (int i = 0; i < v.size(); ++i)
+    text += (i > 0 ? ", " : "") + show(v[i]);
+  return text + "]";
+}
+
+std::string quoted(const std::string& text)
+{
+  return "\"" + text + "\"";
+}
+
+InputResult result(InputStatus status, std::string reason = std::string())
+{
+  InputResult r;
+  r.status = status;
+  r.reason = std::move(reason);
+  return r;
+}
+
+/// "|what| = 1e+300 unit exceeds limits/key = 200 unit", or empty when within.
+/// `magnitude` from stableNorm(): a hostile 1e300 on an axis is reported as 1e+300,
+/// not as the infinity that squaring it gives.
+std::string beyond(const char* what, double magnitude, const char* key, double bound, const char* unit)
+{
+  if (magnitude <= bound)
+    return std::string();
+  return std::string("|") + what + "| = " + show(magnitude) + " " + unit + " exceeds limits/" + key + " = " +
+         show(bound) + " " + unit;
+}
+
+/// The checks of a state shared by set_state and the initial state, in the order the
+/// node has always made them: finite, unit quaternion, rotor speeds, ground, bounds.
+/// `velocity` in either frame (only its magnitude is bounded). Empty when usable.
+std::string stateProblem(const Parameters& params, const VehicleLimits& limits, const Eigen::Vector3d& position,
+                         const Eigen::Quaterniond& orientation, const Eigen::Vector3d& velocity,
+                         const Eigen::Vector3d& body_rates, const Eigen::Vector4d& rotor_speeds)
+{
+  const struct
+  {
+    const char* which;
+    bool finite;
+  } fields[] = { { "the position is not", position.allFinite() },
+                 { "the orientation is not", orientation.coeffs().allFinite() },
+                 { "the velocity is not", velocity.allFinite() },
+                 { "the body rates are not", body_rates.allFinite() },
+                 { "the rotor speeds are not", rotor_speeds.allFinite() } };
+  for (const auto& field : fields)
+  {
+    if (!field.finite)
+      return std::string("every value must be finite (") + field.which + ")";
+  }
+  const double norm = orientation.norm();
+  if (std::abs(norm - 1.0) > kUnitNormTolerance)
+    return "the orientation quaternion must have unit norm (|q| = " + show(norm) + ")";
+  if ((rotor_speeds.array() < 0.0).any() || (rotor_speeds.array() > params.max_rotor_speed).any())
+    return "rotor speeds must be in [0, max_rotor_speed = " + show(params.max_rotor_speed) + "] rad/s (got " +
+           show(rotor_speeds) + ")";
+  if (params.ground_enabled && position.z() < params.ground_height)
+    return "the position is below the ground plane (z = " + show(position.z()) +
+           " m < ground/height = " + show(params.ground_height) + " m)";
+  std::string problem = beyond("position", position.stableNorm(), "max_position", limits.max_position, "m");
+  if (problem.empty())
+    problem = beyond("velocity", velocity.stableNorm(), "max_velocity", limits.max_velocity, "m/s");
+  if (problem.empty())
+    problem = beyond("body rates", body_rates.stableNorm(), "max_body_rate", limits.max_body_rate, "rad/s");
+  return problem;
+}
+
+const VehicleConfig& validated(const VehicleConfig& config)
+{
+  const std::vector<ParameterProblem> problems = config.validate();
+  if (!problems.empty())
+    throw std::invalid_argument("invalid vehicle configuration:\n" + formatProblems(problems));
+  return config;
+}
+}  // namespace
+
+const char* toString(InputStatus status)
+{
+  switch (status)
+  {
+    case InputStatus::kAccepted:
+      return "accepted";
+    case InputStatus::kClamped:
+      return "clamped";
+    case InputStatus::kRejected:
+      return "rejected";
+  }
+  return "unknown";
+}
+
+std::vector<ParameterProblem> VehicleLimits::validate() const
+{
+  std::vector<ParameterProblem> problems;
+  const struct
+  {
+    const char* key;
+    double value;
+    const char* unit;
+  } bounds[] = { { "limits/max_position", max_position, "m" },
+                 { "limits/max_velocity", max_velocity, "m/s" },
+                 { "limits/max_body_rate", max_body_rate, "rad/s" },
+                 { "limits/max_wind", max_wind, "m/s" },
+                 { "limits/max_external_force", max_external_force, "N" },
+                 { "limits/max_external_torque", max_external_torque, "N m" } };
+  for (const auto& b : bounds)
+  {
+    if (!std::isfinite(b.value) || b.value <= 0.0)
+      problems.push_back(
+          { b.key, std::string("must be a finite number > 0 [") + b.unit + "] (got " + show(b.value) + ")" });
+  }
+  return problems;
+}
+
+std::vector<ParameterProblem> VehicleConfig::validate() const
+{
+  std::vector<ParameterProblem> problems = params.validate();
+  auto append = [&problems](const std::vector<ParameterProblem>& more)
+  { problems.insert(problems.end(), more.begin(), more.end()); };
+  const std::vector<ParameterProblem> rate_problems = outputs.validate();
+  append(rate_problems);
+  const double h = options.time_step;
+  if (!std::isfinite(h) || h <= 0.0 || h > kMaxTimeStep)
+  {
+    problems.push_back({ "physics_rate", "the time step 1/physics_rate must be in (0, " + show(kMaxTimeStep) +
+                                             "] s (got " + show(h) + " s)" });
+  }
+  else if (std::isfinite(outputs.physics_rate) && outputs.physics_rate > 0.0 &&
+           std::abs(h * outputs.physics_rate - 1.0) > 1e-9)
+  {
+    problems.push_back({ "physics_rate", "the time step (" + show(h) + " s) must be 1 / physics_rate (" +
+                                             show(outputs.physics_rate) + " Hz)" });
+  }
+  append(imu_noise.validate());
+  append(odometry_noise.validate());
+  append(limits.validate());
+  if (!std::isfinite(command_timeout) || command_timeout < 0.0)
+    problems.push_back({ "command_timeout", "must be a finite number >= 0 [s] (got " + show(command_timeout) + ")" });
+  if (!std::isfinite(wrench_duration) || wrench_duration < 0.0)
+    problems.push_back({ "wrench_duration", "must be a finite number >= 0 [s] (got " + show(wrench_duration) + ")" });
+  if (!wind.allFinite())
+    problems.push_back({ "wind", "must be finite [m/s] (got " + show(wind) + ")" });
+  else if (std::isfinite(limits.max_wind) && wind.stableNorm() > limits.max_wind)
+    problems.push_back({ "wind", beyond("wind", wind.stableNorm(), "max_wind", limits.max_wind, "m/s") });
+  if (params.validate().empty() && limits.validate().empty())
+  {
+    const State& s = initial_state;
+    const std::string problem =
+        stateProblem(params, limits, s.position, s.orientation, s.velocity, s.body_rates, s.rotor_speeds);
+    if (!problem.empty())
+      problems.push_back({ "initial_state", problem });
+  }
+  return problems;
+}
+
+Vehicle::Vehicle(const VehicleConfig& config)
+  : config_(validated(config))
+  , schedule_(config_.outputs)
+  , simulator_(config_.params, config_.options)
+  , imu_model_(config_.imu_noise, config_.outputs.imu, config_.seed)
+  , odometry_model_(config_.odometry_noise, config_.seed)
+  , wind_(config_.wind)
+  , max_position2_(config_.limits.max_position * config_.limits.max_position)
+  , max_velocity2_(config_.limits.max_velocity * config_.limits.max_velocity)
+  , max_body_rate2_(config_.limits.max_body_rate * config_.limits.max_body_rate)
+  , clamped_reason_("clamped: rotor speeds above max_rotor_speed = " + show(config_.params.max_rotor_speed) +
+                    " rad/s were limited to it")
+{
+  // Validated above, so neither can fail.
+  simulator_.setState(config_.initial_state);
+  simulator_.setCommand(config_.initial_state.rotor_speeds);
+  updateDisturbance();
+}
+
+InputResult Vehicle::reject(std::string reason, std::uint64_t* counter)
+{
+  ++*counter;
+  return result(InputStatus::kRejected, "rejected: " + reason);
+}
+
+InputResult Vehicle::checkCommand(const Eigen::Vector4d& rotor_speeds) const
+{
+  if (!rotor_speeds.allFinite() || (rotor_speeds.array() < 0.0).any())
+    return result(InputStatus::kRejected, "rejected: every rotor speed must be finite and >= 0 (got " +
+                                              show(rotor_speeds) + " rad/s); the previous command is kept");
+  if ((rotor_speeds.array() > config_.params.max_rotor_speed).any())
+    return result(InputStatus::kClamped, clamped_reason_);
+  return result(InputStatus::kAccepted);
+}
+
+InputResult Vehicle::setCommand(const Eigen::Vector4d& rotor_speeds)
+{
+  switch (simulator_.setCommand(rotor_speeds))
+  {
+    case CommandStatus::kRejected:
+      ++counters_.rejected_commands;
+      return checkCommand(rotor_speeds);  // the reason; nothing was applied
+    case CommandStatus::kClamped:
+      ++counters_.clamped_commands;
+      break;
+    case CommandStatus::kAccepted:
+      ++counters_.accepted_commands;
+      break;
+  }
+  last_command_time_ = simulator_.time();
+  timed_out_ = false;
+  return simulator_.command() == rotor_speeds ? result(InputStatus::kAccepted)
+                                              : result(InputStatus::kClamped, clamped_reason_);
+}
+
+InputResult Vehicle::setWind(const Eigen::Vector3d& wind, const std::string& frame_id)
+{
+  if (!wind.allFinite())
+    return reject("the wind must be finite (got " + show(wind) + " m/s)", &counters_.rejected_disturbances);
+  if (!(frame_id.empty() || frame_id == config_.world_frame))
+    return reject(
+        "the wind must be in the world frame " + quoted(config_.world_frame) + " (got " + quoted(frame_id) + ")",
+        &counters_.rejected_disturbances);
+  const std::string too_strong = beyond("wind", wind.stableNorm(), "max_wind", config_.limits.max_wind, "m/s");
+  if (!too_strong.empty())
+    return reject(too_strong, &counters_.rejected_disturbances);
+  wind_ = wind;
+  disturbance_dirty_ = true;
+  updateDisturbance();
+  return result(InputStatus::kAccepted);
+}
+
+InputResult Vehicle::applyWrench(const Eigen::Vector3d& force, const Eigen::Vector3d& torque, WrenchFrame frame)
+{
+  if (!force.allFinite() || !torque.allFinite())
+    return reject(
+        "the external wrench must be finite (got force " + show(force) + " N, torque " + show(torque) + " N m)",
+        &counters_.rejected_disturbances);
+  std::string too_large =
+      beyond("force", force.stableNorm(), "max_external_force", config_.limits.max_external_force, "N");
+  if (too_large.empty())
+    too_large = beyond("torque", torque.stableNorm(), "max_external_torque", config_.limits.max_external_torque, "N m");
+  if (!too_large.empty())
+    return reject(too_large, &counters_.rejected_disturbances);
+  wrench_.active = true;
+  wrench_.frame = frame;
+  wrench_.force = force;
+  wrench_.torque = torque;
+  wrench_.until = simulator_.time() + config_.wrench_duration;
+  disturbance_dirty_ = true;
+  updateDisturbance();
+  return result(InputStatus::kAccepted);
+}
+
+InputResult Vehicle::applyWrench(const Eigen::Vector3d& force, const Eigen::Vector3d& torque,
+                                 const std::string& frame_id)
+{
+  WrenchFrame frame = WrenchFrame::kWorld;
+  if (frame_id == config_.base_frame)
+    frame = WrenchFrame::kBody;
+  else if (!(frame_id.empty() || frame_id == config_.world_frame))
+    return reject("the external wrench must be in " + quoted(config_.world_frame) + " or " +
+                      quoted(config_.base_frame) + " (got " + quoted(frame_id) + ")",
+                  &counters_.rejected_disturbances);
+  return applyWrench(force, torque, frame);
+}
+
+InputResult Vehicle::checkState(const StateRequest& request) const
+{
+  const std::string problem = stateProblem(config_.params, config_.limits, request.position, request.orientation,
+                                           request.body_velocity, request.body_rates, request.rotor_speeds);
+  return problem.empty() ? result(InputStatus::kAccepted) : result(InputStatus::kRejected, "rejected: " + problem);
+}
+
+InputResult Vehicle::setState(const StateRequest& request)
+{
+  InputResult checked = checkState(request);
+  if (!checked.applied())
+  {
+    ++counters_.rejected_state_requests;
+    return checked;
+  }
+  State state;
+  state.position = request.position;
+  state.orientation = request.orientation.normalized();
+  state.velocity = state.orientation * request.body_velocity;  // the twist is in the body frame, as in odom
+  state.body_rates = request.body_rates;
+  state.rotor_speeds = request.rotor_speeds;
+  if (!simulator_.setState(state))
+  {
+    // Unreachable after checkState() (a finite, unit quaternion and finite values);
+    // kept so that a future rule of the simulator cannot be bypassed silently.
+    ++counters_.rejected_state_requests;
+    return result(InputStatus::kRejected, "rejected by the simulator");
+  }
+  simulator_.setCommand(state.rotor_speeds);
+  last_command_time_ = simulator_.time();
+  timed_out_ = false;
+  out_of_bounds_ = false;  // within the limits: checked above
+  return result(InputStatus::kAccepted);
+}
+
+InputResult Vehicle::reset()
+{
+  // Simulated time keeps running (see the header).
+  simulator_.setState(config_.initial_state);
+  simulator_.setCommand(config_.initial_state.rotor_speeds);
+  last_command_time_ = simulator_.time();
+  timed_out_ = false;
+  out_of_bounds_ = false;
+  imu_model_.reset(config_.seed);  // the same random sequence as from the start
+  odometry_model_.reset(config_.seed);
+  wind_ = config_.wind;
+  wrench_ = ExternalWrench();
+  disturbance_dirty_ = true;
+  updateDisturbance();
+  ++counters_.resets;
+  return result(InputStatus::kAccepted);
+}
+
+void Vehicle::updateDisturbance()
+{
+  if (wrench_.active && config_.wrench_duration > 0.0 && simulator_.time() >= wrench_.until - kTimeTolerance)
+  {
+    wrench_.active = false;
+    disturbance_dirty_ = true;
+  }
+  if (!disturbance_dirty_)
+    return;
+  Disturbance d;
+  d.wind_velocity = wind_;
+  if (wrench_.active)
+  {
+    const Eigen::Quaterniond& q = simulator_.state().orientation;
+    const bool body = wrench_.frame == WrenchFrame::kBody;
+    d.force_world = body ? Eigen::Vector3d(q * wrench_.force) : wrench_.force;
+    d.torque_body = body ? wrench_.torque : Eigen::Vector3d(q.conjugate() * wrench_.torque);
+  }
+  simulator_.setDisturbance(d);  // finite: every input was checked
+  // A wrench in either frame changes with the attitude (the force or the torque is
+  // turned into the other frame), so it is made again before every step.
+  disturbance_dirty_ = wrench_.active;
+}
+
+StepEvents Vehicle::step()
+{
+  StepEvents events;
+  if (config_.command_timeout > 0.0 && !timed_out_ &&
+      simulator_.time() - last_command_time_ >= config_.command_timeout - kTimeTolerance)
+  {
+    timed_out_ = true;
+    ++counters_.command_timeouts;
+    simulator_.setCommand(Eigen::Vector4d::Zero());
+    events.command_timeout = true;
+  }
+  updateDisturbance();
+  simulator_.step();
+  if (simulator_.numericalFailures() != reported_numerical_failures_)
+  {
+    reported_numerical_failures_ = simulator_.numericalFailures();
+    events.numerical_failure = true;
+  }
+  if (simulator_.singularSteps() != reported_singular_steps_)
+  {
+    reported_singular_steps_ = simulator_.singularSteps();
+    events.singular_step = true;
+  }
+  const State& s = simulator_.state();
+  const bool outside = s.position.squaredNorm() > max_position2_ || s.velocity.squaredNorm() > max_velocity2_ ||
+                       s.body_rates.squaredNorm() > max_body_rate2_;
+  if (outside && !out_of_bounds_)
+  {
+    ++counters_.bound_excursions;
+    events.bound_excursion = true;
+    if (bound_excursion_.empty())
+    {
+      const VehicleLimits& l = config_.limits;
+      std::string why = beyond("position", s.position.stableNorm(), "max_position", l.max_position, "m");
+      if (why.empty())
+        why = beyond("velocity", s.velocity.stableNorm(), "max_velocity", l.max_velocity, "m/s");
+      if (why.empty())
+        why = beyond("body rates", s.body_rates.stableNorm(), "max_body_rate", l.max_body_rate, "rad/s");
+      if (why.empty())  // squared and plain norms rounded to opposite sides of a bound
+        why = "at a bound of limits/*";
+      bound_excursion_ = "the state left the plausibility bounds at t = " + show(simulator_.time()) + " s: " + why;
+    }
+  }
+  out_of_bounds_ = outside;
+  return events;
+}
+
+void Vehicle::sample(const DueOutputs& due, VehicleSample* out)
+{
+  const State& s = simulator_.state();
+  out->step = simulator_.stepCount();
+  out->time = simulator_.time();
+  out->state = s;
+  // The sensor models advance one sample per output (their rates are the output
+  // rates), the IMU first, as the node has always done.
+  out->has_imu = due.imu;
+  if (due.imu)
+    out->imu = imu_model_.measure(s.body_rates, simulator_.specificForce(), s.orientation);
+  out->has_odometry_sensor = due.odometry_sensor;
+  if (due.odometry_sensor)
+    out->odometry_sensor = odometry_model_.measure(s);
+}
+
+VehicleCounters Vehicle::counters() const
+{
+  VehicleCounters c = counters_;
+  c.steps = simulator_.stepCount();
+  c.numerical_failures = simulator_.numericalFailures();
+  c.singular_steps = simulator_.singularSteps();
+  return c;
+}
+
+}  // namespace quadcopter_sim
