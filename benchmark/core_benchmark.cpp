@@ -19,9 +19,11 @@
 #include <benchmark/benchmark.h>
 
 #include "quadcopter_sim/imu_model.h"
+#include "quadcopter_sim/output_schedule.h"
 #include "quadcopter_sim/parameters.h"
 #include "quadcopter_sim/simulator.h"
 #include "quadcopter_sim/state.h"
+#include "quadcopter_sim/vehicle.h"
 
 // ---------------------------------------------------------------------------
 // A counting global allocator: every operator new of this binary goes through it.
@@ -82,6 +84,9 @@ using quadcopter_sim::Parameters;
 using quadcopter_sim::Simulator;
 using quadcopter_sim::SimulatorOptions;
 using quadcopter_sim::State;
+using quadcopter_sim::Vehicle;
+using quadcopter_sim::VehicleConfig;
+using quadcopter_sim::VehicleSample;
 
 /// Steps between two restarts of the flight, so that the attitude stays in the
 /// ordinary range (no singular Euler-Lagrange steps) however long a benchmark runs.
@@ -182,6 +187,14 @@ void BM_NewtonEulerRk4Ideal(benchmark::State& s)
 {
   stepBenchmark(s, Config {});
 }
+/// The like-for-like base of BM_VehicleStepSample: ideal motors, one MEMS IMU sample
+/// every 5 steps, driven by hand.
+void BM_NewtonEulerRk4IdealImu(benchmark::State& s)
+{
+  Config c;
+  c.imu = true;
+  stepBenchmark(s, c);
+}
 void BM_NewtonEulerRk4MotorLagImu(benchmark::State& s)
 {
   Config c;
@@ -223,6 +236,143 @@ void BM_NewtonEulerRk4Resting(benchmark::State& s)
   stepBenchmark(s, c);
 }
 
+// ---------------------------------------------------------------------------
+// The per-vehicle unit (include/quadcopter_sim/vehicle.h): the same flight as above
+// through Vehicle::step(), which adds the watchdog, the disturbance and the bounds to
+// Simulator::step(); with sampling, the outputs of the default rates (odom, tf,
+// rotor_speeds 100 Hz, imu 200 Hz with the MEMS preset) through the output schedule.
+
+/// Fails the benchmark when the loop allocated.
+void checkAllocations(benchmark::State& bench, std::uint64_t before, std::uint64_t steps)
+{
+  const std::uint64_t allocations = g_allocations.load() - before;
+  bench.counters["allocs_per_step"] = steps > 0 ? static_cast<double>(allocations) / static_cast<double>(steps) : 0.0;
+  if (allocations > 0)
+  {
+    g_allocation_failure = true;
+    std::fprintf(stderr, "ALLOCATION FAILURE: %llu heap allocations in %llu vehicle steps\n",
+                 static_cast<unsigned long long>(allocations), static_cast<unsigned long long>(steps));
+    bench.SkipWithError("the vehicle step allocates heap memory");
+  }
+}
+
+VehicleConfig flyingVehicle(bool mems_imu)
+{
+  VehicleConfig c;
+  c.options.time_step = 1e-3;
+  c.outputs.physics_rate = 1000.0;
+  c.initial_state = flyingState(c.params);
+  if (mems_imu)
+    c.imu_noise = memsImu();
+  return c;
+}
+
+quadcopter_sim::StateRequest requestOf(const State& s)
+{
+  quadcopter_sim::StateRequest r;
+  r.position = s.position;
+  r.orientation = s.orientation;
+  r.body_velocity = s.bodyVelocity();
+  r.body_rates = s.body_rates;
+  r.rotor_speeds = s.rotor_speeds;
+  return r;
+}
+
+void vehicleBenchmark(benchmark::State& bench, bool sample)
+{
+  const VehicleConfig config = flyingVehicle(sample);
+  Vehicle vehicle(config);
+  const double hover = config.params.hoverRotorSpeed();
+  const Eigen::Vector4d command(hover + 2.0, hover - 1.0, hover + 1.5, hover - 0.5);
+  const quadcopter_sim::StateRequest restart = requestOf(config.initial_state);
+  vehicle.setCommand(command);
+  VehicleSample out;
+  std::uint64_t n = 0;
+  // As the node's physics thread: the schedule is asked at the output steps only.
+  std::uint64_t next_output = vehicle.schedule().nextOutputStep(vehicle.stepCount());
+  const std::uint64_t allocations_before = g_allocations.load();
+  for (auto _ : bench)
+  {
+    vehicle.step();
+    ++n;
+    if (sample && vehicle.stepCount() == next_output)
+    {
+      vehicle.sampleDue(&out);
+      benchmark::DoNotOptimize(out);
+      next_output = vehicle.schedule().nextOutputStep(next_output);
+    }
+    if (n % kRestartEvery == 0)
+    {
+      vehicle.setState(restart);  // accepted: no reason text, no allocation
+      vehicle.setCommand(command);
+    }
+    benchmark::DoNotOptimize(vehicle.state());
+  }
+  checkAllocations(bench, allocations_before, n);
+  bench.counters["singular_steps"] = static_cast<double>(vehicle.counters().singular_steps);
+}
+
+void BM_VehicleStep(benchmark::State& s)
+{
+  vehicleBenchmark(s, false);
+}
+void BM_VehicleStepSample(benchmark::State& s)
+{
+  vehicleBenchmark(s, true);
+}
+
+/// A swarm's inner loop: `range(0)` vehicles in a std::vector, each stepped and
+/// sampled at the default rates; the time is per vehicle-step.
+void BM_VehicleFleetStepSample(benchmark::State& bench)
+{
+  const auto count = static_cast<std::size_t>(bench.range(0));
+  std::vector<Vehicle> fleet;
+  fleet.reserve(count);
+  std::vector<quadcopter_sim::StateRequest> restarts;
+  for (std::size_t i = 0; i < count; ++i)
+  {
+    VehicleConfig config = flyingVehicle(true);
+    config.seed = i;
+    config.initial_state.position.x() += 2.0 * static_cast<double>(i);
+    fleet.emplace_back(config);
+    restarts.push_back(requestOf(config.initial_state));
+  }
+  const double hover = fleet[0].config().params.hoverRotorSpeed();
+  const Eigen::Vector4d command(hover + 2.0, hover - 1.0, hover + 1.5, hover - 0.5);
+  for (Vehicle& v : fleet)
+    v.setCommand(command);
+  const quadcopter_sim::OutputSchedule& schedule = fleet[0].schedule();  // shared rates
+  VehicleSample out;
+  std::uint64_t step = 0;
+  const std::uint64_t allocations_before = g_allocations.load();
+  for (auto _ : bench)
+  {
+    ++step;
+    const quadcopter_sim::DueOutputs due = schedule.due(step);
+    for (Vehicle& v : fleet)
+    {
+      v.step();
+      if (due.any())
+      {
+        v.sample(due, &out);
+        benchmark::DoNotOptimize(out);
+      }
+    }
+    if (step % kRestartEvery == 0)
+    {
+      for (std::size_t i = 0; i < count; ++i)
+      {
+        fleet[i].setState(restarts[i]);
+        fleet[i].setCommand(command);
+      }
+    }
+  }
+  checkAllocations(bench, allocations_before, step * count);
+  bench.SetItemsProcessed(static_cast<std::int64_t>(step * count));
+  bench.counters["ns_per_vehicle_step"] =
+      benchmark::Counter(static_cast<double>(step * count), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
 /// One IMU sample with every noise source on (the MEMS preset), alone.
 void BM_ImuSampleMems(benchmark::State& bench)
 {
@@ -244,6 +394,7 @@ void BM_ImuSampleMems(benchmark::State& bench)
 }
 
 BENCHMARK(BM_NewtonEulerRk4Ideal);
+BENCHMARK(BM_NewtonEulerRk4IdealImu);
 BENCHMARK(BM_NewtonEulerRk4MotorLagImu);
 BENCHMARK(BM_EulerLagrangeRk4Ideal);
 BENCHMARK(BM_EulerLagrangeRk4MotorLagImu);
@@ -251,6 +402,9 @@ BENCHMARK(BM_NewtonEulerEulerIdeal);
 BENCHMARK(BM_EulerLagrangeEulerIdeal);
 BENCHMARK(BM_NewtonEulerRk4Resting);
 BENCHMARK(BM_ImuSampleMems);
+BENCHMARK(BM_VehicleStep);
+BENCHMARK(BM_VehicleStepSample);
+BENCHMARK(BM_VehicleFleetStepSample)->Arg(1000);
 
 /// `--profile <ne|ne_lag_imu|el> <steps>`: only runs that many steps of one
 /// configuration, without the benchmark library's timing loop, so that an instruction
@@ -385,12 +539,14 @@ int main(int argc, char** argv)
     { "Euler angles / quaternion, Euler", "BM_EulerLagrangeEulerIdeal", "BM_NewtonEulerEulerIdeal" },
     { "motor lag + IMU / ideal, Newton-Euler", "BM_NewtonEulerRk4MotorLagImu", "BM_NewtonEulerRk4Ideal" },
     { "resting / flying, Newton-Euler RK4", "BM_NewtonEulerRk4Resting", "BM_NewtonEulerRk4Ideal" },
+    { "Vehicle step / Simulator step", "BM_VehicleStep", "BM_NewtonEulerRk4Ideal" },
+    { "Vehicle step + sampling / Simulator + IMU by hand", "BM_VehicleStepSample", "BM_NewtonEulerRk4IdealImu" },
   };
   for (const Ratio& r : ratios)
   {
     const double a = reporter.time(r.numerator), b = reporter.time(r.denominator);
     if (a > 0.0 && b > 0.0)
-      std::printf("  %-40s %6.2f\n", r.label, a / b);
+      std::printf("  %-50s %6.2f\n", r.label, a / b);
   }
   if (g_allocation_failure)
   {

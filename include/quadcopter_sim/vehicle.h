@@ -299,25 +299,30 @@ class Vehicle
                           const Eigen::Vector3d& body_rates) const;
   InputResult reject(std::string reason, std::uint64_t* counter);
 
-  VehicleConfig config_;
-  OutputSchedule schedule_;
+  // What step() reads comes first, together, so that a swarm stepping many vehicles
+  // touches a few cache lines of each (the noise models' generators are 28 kB).
   Simulator simulator_;
-  ImuModel imu_model_;
-  OdometryNoiseModel odometry_model_;
-  Eigen::Vector3d wind_ = Eigen::Vector3d::Zero();
-  ExternalWrench wrench_;
+  double command_timeout_;                                 ///< config_.command_timeout
+  double wrench_duration_;                                 ///< config_.wrench_duration
+  double last_command_time_ = 0.0;                         ///< simulated time of the last accepted command [s]
+  double max_position2_, max_velocity2_, max_body_rate2_;  ///< squared limits
+  bool timed_out_ = false;
+  bool out_of_bounds_ = false;
   /// The disturbance given to the simulator may be stale: wind or wrench changed, or
   /// a wrench acts (it turns with the attitude, in one of the two frames).
   bool disturbance_dirty_ = true;
-  double last_command_time_ = 0.0;  ///< simulated time of the last accepted command [s]
-  bool timed_out_ = false;
-  bool out_of_bounds_ = false;
-  std::string bound_excursion_;
-  double max_position2_ = 0.0, max_velocity2_ = 0.0, max_body_rate2_ = 0.0;  ///< squared limits
-  std::string clamped_reason_;  ///< made once: a saturating controller clamps often
-  VehicleCounters counters_;
   std::uint64_t reported_singular_steps_ = 0;
   std::uint64_t reported_numerical_failures_ = 0;
+  ExternalWrench wrench_;
+  Eigen::Vector3d wind_;
+  VehicleCounters counters_;
+  // The rest: read by inputs, sampling and status.
+  VehicleConfig config_;
+  OutputSchedule schedule_;
+  ImuModel imu_model_;
+  OdometryNoiseModel odometry_model_;
+  std::string bound_excursion_;
+  std::string clamped_reason_;  ///< made once: a saturating controller clamps often
 };
 
 }  // namespace quadcopter_sim

@@ -184,16 +184,18 @@ std::vector<ParameterProblem> VehicleConfig::validate() const
 }
 
 Vehicle::Vehicle(const VehicleConfig& config)
-  : config_(validated(config))
-  , schedule_(config_.outputs)
-  , simulator_(config_.params, config_.options)
-  , imu_model_(config_.imu_noise, config_.outputs.imu, config_.seed)
-  , odometry_model_(config_.odometry_noise, config_.seed)
-  , wind_(config_.wind)
-  , max_position2_(config_.limits.max_position * config_.limits.max_position)
-  , max_velocity2_(config_.limits.max_velocity * config_.limits.max_velocity)
-  , max_body_rate2_(config_.limits.max_body_rate * config_.limits.max_body_rate)
-  , clamped_reason_("clamped: rotor speeds above max_rotor_speed = " + show(config_.params.max_rotor_speed) +
+  : simulator_(validated(config).params, config.options)
+  , command_timeout_(config.command_timeout)
+  , wrench_duration_(config.wrench_duration)
+  , max_position2_(config.limits.max_position * config.limits.max_position)
+  , max_velocity2_(config.limits.max_velocity * config.limits.max_velocity)
+  , max_body_rate2_(config.limits.max_body_rate * config.limits.max_body_rate)
+  , wind_(config.wind)
+  , config_(config)
+  , schedule_(config.outputs)
+  , imu_model_(config.imu_noise, config.outputs.imu, config.seed)
+  , odometry_model_(config.odometry_noise, config.seed)
+  , clamped_reason_("clamped: rotor speeds above max_rotor_speed = " + show(config.params.max_rotor_speed) +
                     " rad/s were limited to it")
 {
   // Validated above, so neither can fail.
@@ -345,7 +347,7 @@ InputResult Vehicle::reset()
 
 void Vehicle::updateDisturbance()
 {
-  if (wrench_.active && config_.wrench_duration > 0.0 && simulator_.time() >= wrench_.until - kTimeTolerance)
+  if (wrench_.active && wrench_duration_ > 0.0 && simulator_.time() >= wrench_.until - kTimeTolerance)
   {
     wrench_.active = false;
     disturbance_dirty_ = true;
@@ -370,8 +372,8 @@ void Vehicle::updateDisturbance()
 StepEvents Vehicle::step()
 {
   StepEvents events;
-  if (config_.command_timeout > 0.0 && !timed_out_ &&
-      simulator_.time() - last_command_time_ >= config_.command_timeout - kTimeTolerance)
+  if (command_timeout_ > 0.0 && !timed_out_ &&
+      simulator_.time() - last_command_time_ >= command_timeout_ - kTimeTolerance)
   {
     timed_out_ = true;
     ++counters_.command_timeouts;
