@@ -168,6 +168,10 @@ struct VehicleSample
   ImuSample imu;
   bool has_odometry_sensor = false;
   OdometrySample odometry_sensor;
+  /// True when the samples carry the noise models' errors (their covariances apply);
+  /// false when the noise is switched off (Vehicle::setNoiseEnabled()): the samples
+  /// are the truth and their covariances zero.
+  bool noisy = true;
 };
 
 /// One vehicle. Movable, so std::vector<Vehicle> works; a copy clones the random
@@ -201,7 +205,8 @@ class Vehicle
   /// watchdog.
   InputResult setCommand(const Eigen::Vector4d& rotor_speeds);
   /// The answer setCommand() would give, without applying or counting anything (the
-  /// lockstep pacer queues only commands that will be taken).
+  /// lockstep pacer queues only commands that will be taken). Reads only what the
+  /// constructor set, so it may be called from any thread while another steps.
   InputResult checkCommand(const Eigen::Vector4d& rotor_speeds) const;
 
   /// World-frame air velocity [m/s], held until the next (reset() restores
@@ -232,6 +237,14 @@ class Vehicle
   /// downstream drop their data). Counters are kept. Always accepted.
   InputResult reset();
 
+  /// Switches the sensor noise off or on (a run-time switch, e.g. dynamic_reconfigure).
+  /// Off, sample() returns the truth and draws no random numbers (VehicleSample::noisy
+  /// false); on again, the models go on from where they stopped (biases as they were),
+  /// so a seed and the same switching give the same samples. reset() does not change
+  /// the switch. On at construction.
+  void setNoiseEnabled(bool enabled) { noise_enabled_ = enabled; }
+  bool noiseEnabled() const { return noise_enabled_; }
+
   // --- stepping and sampling ----------------------------------------------------
   /// One physics step (see the class comment).
   StepEvents step();
@@ -240,6 +253,7 @@ class Vehicle
   /// with outputs due, in step order: each sample advances its noise model, so the
   /// same seed gives the same samples in every front end (the node's historic order:
   /// the IMU first, then the odometry sensor). The other flags of `due` are ignored.
+  /// With the noise switched off the samples are the truth.
   void sample(const DueOutputs& due, VehicleSample* out);
   /// sample() with schedule().due(stepCount()).
   void sampleDue(VehicleSample* out) { sample(schedule_.due(stepCount()), out); }
@@ -321,6 +335,7 @@ class Vehicle
   OutputSchedule schedule_;
   ImuModel imu_model_;
   OdometryNoiseModel odometry_model_;
+  bool noise_enabled_ = true;
   std::string bound_excursion_;
   std::string clamped_reason_;  ///< made once: a saturating controller clamps often
 };

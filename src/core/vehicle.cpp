@@ -424,12 +424,38 @@ void Vehicle::sample(const DueOutputs& due, VehicleSample* out)
   out->state = s;
   // The sensor models advance one sample per output (their rates are the output
   // rates), the IMU first, as the node has always done.
+  out->noisy = noise_enabled_;
   out->has_imu = due.imu;
   if (due.imu)
-    out->imu = imu_model_.measure(s.body_rates, simulator_.specificForce(), s.orientation);
+  {
+    if (noise_enabled_)
+    {
+      out->imu = imu_model_.measure(s.body_rates, simulator_.specificForce(), s.orientation);
+    }
+    else
+    {
+      out->imu.angular_velocity = s.body_rates;
+      out->imu.linear_acceleration = simulator_.specificForce();
+      out->imu.orientation = s.orientation;
+      out->imu.gyroscope_bias.setZero();
+      out->imu.accelerometer_bias.setZero();
+    }
+  }
   out->has_odometry_sensor = due.odometry_sensor;
   if (due.odometry_sensor)
-    out->odometry_sensor = odometry_model_.measure(s);
+  {
+    if (noise_enabled_)
+    {
+      out->odometry_sensor = odometry_model_.measure(s);
+    }
+    else
+    {
+      out->odometry_sensor.position = s.position;
+      out->odometry_sensor.orientation = s.orientation;
+      out->odometry_sensor.linear_velocity = s.bodyVelocity();
+      out->odometry_sensor.angular_velocity = s.body_rates;
+    }
+  }
 }
 
 VehicleCounters Vehicle::counters() const

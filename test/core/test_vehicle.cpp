@@ -544,6 +544,48 @@ TEST(VehicleReset, SameSeedSameSamplesOtherSeedOthers)
   EXPECT_FALSE(sa.has_odometry_sensor);
 }
 
+TEST(VehicleNoise, SwitchedOffGivesTheTruthAndOnAgainGoesOn)
+{
+  // Vehicle a switches its noise off for steps 100..199; vehicle b keeps it on but
+  // takes no samples then. Off, a's samples are the truth; on again, a's samples are
+  // b's: the models stopped where they were.
+  const VehicleConfig config = flyingConfig();
+  Vehicle a(config), b(config);
+  DueOutputs due;
+  due.imu = true;
+  due.odometry_sensor = true;
+  VehicleSample sa, sb;
+  int truths = 0, compared = 0;
+  for (int k = 1; k <= 300; ++k)
+  {
+    a.step();
+    b.step();
+    a.setNoiseEnabled(k < 100 || k >= 200);
+    if (k % 5 != 0)
+      continue;
+    a.sample(due, &sa);
+    if (!a.noiseEnabled())
+    {
+      EXPECT_FALSE(sa.noisy);
+      EXPECT_EQ(sa.imu.angular_velocity, a.state().body_rates);
+      EXPECT_EQ(sa.imu.linear_acceleration, a.specificForce());
+      EXPECT_EQ(sa.imu.gyroscope_bias, Eigen::Vector3d::Zero());
+      EXPECT_EQ(sa.odometry_sensor.position, a.state().position);
+      EXPECT_EQ(sa.odometry_sensor.linear_velocity, a.state().bodyVelocity());
+      ++truths;
+      continue;
+    }
+    b.sample(due, &sb);
+    EXPECT_TRUE(sa.noisy);
+    ASSERT_TRUE(sameImu(sa.imu, sb.imu)) << "step " << k;
+    ASSERT_TRUE(sameOdometry(sa.odometry_sensor, sb.odometry_sensor)) << "step " << k;
+    EXPECT_NE(sa.imu.angular_velocity, a.state().body_rates) << "noisy";
+    ++compared;
+  }
+  EXPECT_EQ(truths, 20);
+  EXPECT_EQ(compared, 40);
+}
+
 // --- bounds ---------------------------------------------------------------------
 
 TEST(VehicleBounds, AnExcursionInFlightIsReportedOnceAndLatched)
