@@ -88,6 +88,7 @@ add_library(${PROJECT_NAME}_ros
   src/ros/controller_node.cpp
   src/ros/conversions.cpp
   src/ros/markers.cpp
+  src/ros/parameter_table.cpp
   src/ros/simulator_config.cpp
   src/ros/simulator_node.cpp
 )
@@ -122,8 +123,12 @@ add_executable(${PROJECT_NAME}_offline_tool src/ros/offline_main.cpp)
 set_target_properties(${PROJECT_NAME}_offline_tool PROPERTIES OUTPUT_NAME ${PROJECT_NAME}_offline)
 target_link_libraries(${PROJECT_NAME}_offline_tool ${PROJECT_NAME}_offline ${catkin_LIBRARIES} ${Boost_LIBRARIES})
 
+# The README's parameter tables, written from the code's tables.
+add_executable(${PROJECT_NAME}_parameter_docs src/ros/parameter_docs_main.cpp)
+target_link_libraries(${PROJECT_NAME}_parameter_docs ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
+
 # ---------------------------------------------------------------------------
-install(TARGETS ${PROJECT_NAME}_controller ${PROJECT_NAME}_core ${PROJECT_NAME}_node ${PROJECT_NAME}_nodelets ${PROJECT_NAME}_offline ${PROJECT_NAME}_offline_tool ${PROJECT_NAME}_ros
+install(TARGETS ${PROJECT_NAME}_controller ${PROJECT_NAME}_parameter_docs ${PROJECT_NAME}_core ${PROJECT_NAME}_node ${PROJECT_NAME}_nodelets ${PROJECT_NAME}_offline ${PROJECT_NAME}_offline_tool ${PROJECT_NAME}_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
@@ -174,6 +179,7 @@ if(CATKIN_ENABLE_TESTING)
     test/ros/test_conversions.cpp
     test/ros/test_lateness.cpp
     test/ros/test_markers.cpp
+    test/ros/test_parameter_table.cpp
     test/ros/test_simulator_config.cpp
     test/ros/test_offline_units.cpp
   )

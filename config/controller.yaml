@@ -1,6 +1,7 @@
 # quadcopter_sim reference controller: gains and limits (private namespace of the
-# controller node, quadcopter_sim_controller). Every key is required except
-# vehicle_parameters. The loops are PD laws; each pair (kp, kd) below makes a
+# controller node, quadcopter_sim_controller). Every key is optional: an absent key
+# takes the value shown here (the controller's parameter table; a test keeps this
+# file equal to it). The loops are PD laws; each pair (kp, kd) below makes a
 # second-order loop with natural frequency sqrt(kp) [rad/s] and damping ratio
 # kd / (2 sqrt(kp)); the defaults are critically damped (ratio 1), the attitude
 # loop about four times faster than the position loop. See the README ("Tuning").
@@ -10,7 +11,8 @@
 # config/default.yaml) are read. Relative names are resolved in the controller's
 # namespace, so the default "sim" is the simulator node next to it; "/a/b" is
 # absolute; "~vehicle" reads them from the controller's own private namespace
-# (e.g. to fly with a deliberately wrong model). Optional; default sim.
+# (e.g. to fly with a deliberately wrong model). Absent vehicle keys are Table 1 of
+# the paper, as for the simulator. Default sim.
 vehicle_parameters: sim
 
 position:            # position/velocity PD -> desired acceleration a_d = kp e - kd v (world frame)

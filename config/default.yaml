@@ -1,7 +1,9 @@
 # quadcopter_sim: default parameters (private namespace of the node).
 # Model parameters are Table 1 of the paper (Luukkonen, "Modelling and control of
-# quadcopter"). Every key is required unless marked optional; launch/sim.launch
-# loads this file first and then the user's file on top of it.
+# quadcopter"). Every key is optional: an absent key takes the value shown here (the
+# node's parameter table; a test keeps this file equal to it), and the node's start-up
+# line lists the keys that did. launch/sim.launch loads this file first and then the
+# user's file on top of it.
 
 # --- Model (eqs. 6-11, 21) ---
 gravity: 9.81                 # g [m/s^2]
@@ -10,7 +12,7 @@ arm_length: 0.225             # l, rotor axis to centre of mass [m]
 thrust_coefficient: 2.980e-6  # k, rotor thrust f = k w^2 (eq. 6) [N s^2/rad^2]
 torque_coefficient: 1.140e-7  # b, rotor drag torque tau_M = b w^2 (eq. 6) [N m s^2/rad^2]
 rotor_inertia: 3.357e-5       # I_M, rotor inertia of the I_M dw/dt yaw torque (eq. 6) [kg m^2]
-# gyro_rotor_inertia: 3.357e-5  # optional: I_r of the gyroscopic term (eq. 11) [kg m^2]; unset = rotor_inertia
+# gyro_rotor_inertia: 3.357e-5  # I_r of the gyroscopic term (eq. 11) [kg m^2]; unset = rotor_inertia
 inertia:                      # principal moments of inertia (eq. 5) [kg m^2]
   xx: 4.856e-3
   yy: 4.856e-3
@@ -33,8 +35,8 @@ ground:
 physics_rate: 1000.0          # physics steps per second of simulated time [Hz], 10..100000
 odom_rate: 100.0              # odom publication rate [Hz], <= physics_rate
 imu_rate: 200.0               # imu publication rate [Hz], <= physics_rate
-# tf_rate: 100.0              # optional: world -> body tf rate [Hz]; unset = odom_rate
-# rotor_speeds_rate: 100.0    # optional: rotor_speeds rate [Hz]; unset = odom_rate
+# tf_rate: 100.0              # world -> body tf rate [Hz]; unset = odom_rate
+# rotor_speeds_rate: 100.0    # rotor_speeds rate [Hz]; unset = odom_rate
 command_timeout: 0.0          # [s] of simulated time without a valid command before the command becomes zero; 0 = never
 
 # --- Frames (tf2 frame ids) ---
@@ -54,9 +56,9 @@ lossless_real_time_factor: 5.0      # the factor that real_time_factor 0 runs at
 start_paused: false           # start paused (services ~pause / ~unpause)
 lockstep: false               # advance only when a command arrives, by lockstep_period, then publish and wait
 lockstep_period: 0.01         # simulated time per command in lockstep [s]; a whole number of physics steps
-# output_queue_size: 1000     # optional: publisher queue length [messages]
+output_queue_size: 1000       # publisher queue length [messages], 1..1000000
 
-# --- Sensors and disturbances (optional keys; absent = off). Model and presets: docs/noise.md ---
+# --- Sensors and disturbances (all off by default). Model and presets: docs/noise.md ---
 seed: 0                       # seeds every random generator of the node; same seed, same samples; ~reset re-seeds
 imu:                          # IMU noise per axis [x, y, z], body frame; all zero = the paper's noise-free model
   gyroscope:
@@ -86,3 +88,13 @@ wrench_duration: 0.0          # how long a wrench on topic "external_wrench" act
 markers:
   enabled: false              # publish the airframe (arms, rotors by spin direction, thrust arrows) on "markers"
   rate: 20.0                  # [Hz]
+
+# --- Plausibility: inputs beyond these (set_state, wind, external wrench) are
+# rejected with a reason; generous, far beyond what the vehicle can do ---
+limits:
+  max_position: 100000.0      # largest |position| [m]
+  max_velocity: 1000.0        # largest |velocity| [m/s]
+  max_body_rate: 1000.0       # largest |body rate| [rad/s]
+  max_wind: 100.0             # largest |wind| [m/s]
+  max_external_force: 10000.0 # largest |external force| [N]
+  max_external_torque: 1000.0 # largest |external torque| [N m]

@@ -1,10 +1,10 @@
 #include "quadcopter_sim/ros/controller_config.h"
 
 #include <cmath>
+#include <iomanip>
 #include <set>
 #include <sstream>
 
-#include "quadcopter_sim/ros/parameter_tree.h"
 
 namespace quadcopter_sim
 {
@@ -14,50 +14,32 @@ namespace
 {
 using XmlRpc::XmlRpcValue;
 
-std::string withSlash(const std::string& ns)
-{
-  return ns.empty() || ns.back() != '/' ? ns + "/" : ns;
-}
-
 const XmlRpcValue* find(const XmlRpcValue& tree, const std::string& key)
 {
   return findParameter(tree, key);
 }
 
-/// Reads the number at `key` into `out` (integers accepted); records a problem
-/// (with the resolved key) when it is missing or not a number.
-void readNumber(const XmlRpcValue& tree, const std::string& ns, const std::string& key, const char* unit,
-                const char* where, double* out, std::vector<ConfigProblem>* problems)
-{
-  const XmlRpcValue* value = find(tree, key);
-  if (value == nullptr)
-  {
-    problems->push_back(
-        { withSlash(ns) + key, std::string("is missing (a number [") + unit + "]; see " + where + ")" });
-    return;
-  }
-  if (!parameterToNumber(*value, out))
-    problems->push_back({ withSlash(ns) + key, std::string("must be a number [") + unit + "]" });
-}
-
+/// A gain's key, its field and its entry in the table.
 struct GainKey
 {
   const char* key;
   const char* unit;
   double ControllerGains::*field;
+  const char* doc;
 };
 
 const GainKey kGainKeys[] = {
-  { "position/kp_xy", "1/s^2", &ControllerGains::position_kp_xy },
-  { "position/kd_xy", "1/s", &ControllerGains::position_kd_xy },
-  { "position/kp_z", "1/s^2", &ControllerGains::position_kp_z },
-  { "position/kd_z", "1/s", &ControllerGains::position_kd_z },
-  { "attitude/kp_roll_pitch", "1/s^2", &ControllerGains::attitude_kp_rp },
-  { "attitude/kd_roll_pitch", "1/s", &ControllerGains::attitude_kd_rp },
-  { "attitude/kp_yaw", "1/s^2", &ControllerGains::attitude_kp_yaw },
-  { "attitude/kd_yaw", "1/s", &ControllerGains::attitude_kd_yaw },
-  { "limits/max_tilt", "rad", &ControllerGains::max_tilt },
-  { "limits/max_vertical_acceleration", "m/s^2", &ControllerGains::max_vertical_acceleration },
+  { "position/kp_xy", "1/s^2", &ControllerGains::position_kp_xy, "horizontal position gain" },
+  { "position/kd_xy", "1/s", &ControllerGains::position_kd_xy, "horizontal velocity gain" },
+  { "position/kp_z", "1/s^2", &ControllerGains::position_kp_z, "vertical position gain" },
+  { "position/kd_z", "1/s", &ControllerGains::position_kd_z, "vertical velocity gain" },
+  { "attitude/kp_roll_pitch", "1/s^2", &ControllerGains::attitude_kp_rp, "roll and pitch angle gain" },
+  { "attitude/kd_roll_pitch", "1/s", &ControllerGains::attitude_kd_rp, "roll and pitch rate gain" },
+  { "attitude/kp_yaw", "1/s^2", &ControllerGains::attitude_kp_yaw, "yaw angle gain" },
+  { "attitude/kd_yaw", "1/s", &ControllerGains::attitude_kd_yaw, "yaw rate gain" },
+  { "limits/max_tilt", "rad", &ControllerGains::max_tilt, "largest commanded roll or pitch, and tilt of the thrust" },
+  { "limits/max_vertical_acceleration", "m/s^2", &ControllerGains::max_vertical_acceleration,
+    "limit of the desired vertical acceleration (either sign), below gravity" },
 };
 
 /// The vehicle keys the controller uses (the same keys as the simulator's).
@@ -66,7 +48,43 @@ const char* const kVehicleKeys[] = {
   "inertia/xx", "inertia/yy", "inertia/zz", "max_rotor_speed",
 };
 
+ParameterTable makeControllerTable()
+{
+  const ControllerGains defaults;
+  std::vector<ParameterSpec> specs;
+  for (const GainKey& gain : kGainKeys)
+  {
+    // The range of max_tilt is (0, pi/2); the vertical limit's upper bound (gravity)
+    // depends on the vehicle and is checked by ControllerGains::validate().
+    const Range range = std::string(gain.key) == "limits/max_tilt" ? Range::open(0.0, 0.5 * M_PI) : Range::positive();
+    specs.push_back(realParameter(gain.key, gain.unit, defaults.*gain.field, range, gain.doc));
+  }
+  specs.push_back(stringParameter("vehicle_parameters", ControllerConfig().vehicle_parameters, {},
+                                  "namespace of the vehicle parameters (relative, /absolute or ~private)"));
+  return ParameterTable(std::move(specs));
+}
+
+ParameterTable makeVehicleTable()
+{
+  std::vector<ParameterSpec> specs;
+  for (const char* key : kVehicleKeys)
+    specs.push_back(*simulatorParameterTable().find(key));
+  return ParameterTable(std::move(specs));
+}
+
 }  // namespace
+
+const ParameterTable& controllerParameterTable()
+{
+  static const ParameterTable table = makeControllerTable();
+  return table;
+}
+
+const ParameterTable& controllerVehicleParameterTable()
+{
+  static const ParameterTable table = makeVehicleTable();
+  return table;
+}
 
 std::string vehicleParametersName(const XmlRpc::XmlRpcValue& private_tree)
 {
@@ -97,59 +115,37 @@ std::vector<ConfigProblem> loadControllerConfig(const XmlRpc::XmlRpcValue& priva
   std::vector<ConfigProblem> problems;
   ControllerConfig c;
 
-  // Private namespace: gains and limits, all required (config/controller.yaml).
+  // Private namespace: gains, limits and vehicle_parameters (config/controller.yaml).
+  ParameterReader read(controllerParameterTable(), private_tree, private_ns, &problems);
   for (const GainKey& gain : kGainKeys)
-    readNumber(private_tree, private_ns, gain.key, gain.unit, "config/controller.yaml", &(c.gains.*gain.field),
-               &problems);
-  const XmlRpcValue* name = find(private_tree, "vehicle_parameters");
-  if (name != nullptr && name->getType() != XmlRpcValue::TypeString)
-    problems.push_back({ withSlash(private_ns) + "vehicle_parameters", "must be a string (a namespace)" });
-  else if (name != nullptr)
-    c.vehicle_parameters = static_cast<std::string>(XmlRpcValue(*name));
+    read.read(gain.key, &(c.gains.*gain.field));
+  read.read("vehicle_parameters", &c.vehicle_parameters);
 
-  // Vehicle namespace: the keys of config/default.yaml that the controller needs.
-  const std::size_t before_vehicle = problems.size();
+  // Vehicle namespace: the keys of config/default.yaml that the controller needs;
+  // absent ones are Table 1, like the simulator's.
+  ParameterReader vehicle(controllerVehicleParameterTable(), vehicle_tree, vehicle_ns, &problems);
   Parameters& v = c.vehicle;
-  readNumber(vehicle_tree, vehicle_ns, "gravity", "m/s^2", "config/default.yaml", &v.gravity, &problems);
-  readNumber(vehicle_tree, vehicle_ns, "mass", "kg", "config/default.yaml", &v.mass, &problems);
-  readNumber(vehicle_tree, vehicle_ns, "arm_length", "m", "config/default.yaml", &v.arm_length, &problems);
-  readNumber(vehicle_tree, vehicle_ns, "thrust_coefficient", "N s^2/rad^2", "config/default.yaml",
-             &v.thrust_coefficient, &problems);
-  readNumber(vehicle_tree, vehicle_ns, "torque_coefficient", "N m s^2/rad^2", "config/default.yaml",
-             &v.torque_coefficient, &problems);
-  readNumber(vehicle_tree, vehicle_ns, "inertia/xx", "kg m^2", "config/default.yaml", &v.inertia.x(), &problems);
-  readNumber(vehicle_tree, vehicle_ns, "inertia/yy", "kg m^2", "config/default.yaml", &v.inertia.y(), &problems);
-  readNumber(vehicle_tree, vehicle_ns, "inertia/zz", "kg m^2", "config/default.yaml", &v.inertia.z(), &problems);
-  readNumber(vehicle_tree, vehicle_ns, "max_rotor_speed", "rad/s", "config/default.yaml", &v.max_rotor_speed,
-             &problems);
-  if (problems.size() - before_vehicle == sizeof(kVehicleKeys) / sizeof(kVehicleKeys[0]))
-  {
-    // Nothing at all there: say where the controller looked and how to change it.
-    problems.push_back({ withSlash(private_ns) + "vehicle_parameters",
-                         "names " + vehicle_ns +
-                             ", which holds no vehicle parameters (set it to the simulator's private namespace, "
-                             "or to ~vehicle with the keys under the controller's own namespace)" });
-  }
+  vehicle.read("gravity", &v.gravity);
+  vehicle.read("mass", &v.mass);
+  vehicle.read("arm_length", &v.arm_length);
+  vehicle.read("thrust_coefficient", &v.thrust_coefficient);
+  vehicle.read("torque_coefficient", &v.torque_coefficient);
+  vehicle.read("inertia/xx", &v.inertia.x());
+  vehicle.read("inertia/yy", &v.inertia.y());
+  vehicle.read("inertia/zz", &v.inertia.z());
+  vehicle.read("max_rotor_speed", &v.max_rotor_speed);
 
-  // The core's own checks, on the values that were read. Its fields are named as the
-  // keys; a key that already has a problem is not reported twice.
-  std::set<std::string> reported;
-  for (const ConfigProblem& problem : problems)
-    reported.insert(problem.key);
+  // The core's own checks, on the values that were read (fields named as the keys);
+  // the other fields keep the defaults of Parameters and are not the controller's.
   const std::set<std::string> vehicle_keys(std::begin(kVehicleKeys), std::end(kVehicleKeys));
   for (const ParameterProblem& problem : v.validate())
-  {
-    const std::string key = withSlash(vehicle_ns) + problem.field;
-    if (vehicle_keys.count(problem.field) != 0 && reported.count(key) == 0)
-      problems.push_back({ key, problem.reason });
-  }
+    if (vehicle_keys.count(problem.field) != 0)
+      vehicle.problem(problem.field, problem.reason);
   for (const ParameterProblem& problem : c.gains.validate(v.gravity))
-  {
-    const std::string key = withSlash(private_ns) + problem.field;
-    if (reported.count(key) == 0)
-      problems.push_back({ key, problem.reason });
-  }
+    read.problem(problem.field, problem.reason);
 
+  c.defaulted = read.defaulted();
+  c.vehicle_defaulted = vehicle.defaulted();
   if (problems.empty())
     *config = c;
   return problems;
@@ -157,39 +153,26 @@ std::vector<ConfigProblem> loadControllerConfig(const XmlRpc::XmlRpcValue& priva
 
 std::vector<std::string> unknownControllerKeys(const XmlRpc::XmlRpcValue& private_tree, const std::string& private_ns)
 {
-  std::set<std::string> known = { "vehicle_parameters" };
-  for (const GainKey& gain : kGainKeys)
-    known.insert(gain.key);
   // A private vehicle namespace ("~vehicle") lives in the private tree too.
   const std::string name = vehicleParametersName(private_tree);
-  std::string private_vehicle;
+  std::vector<std::string> skip;
   if (!name.empty() && name[0] == '~')
   {
-    private_vehicle = resolveVehicleNamespace(name, "", "").substr(1);       // "~vehicle/a" -> "vehicle/a"
-    private_vehicle = private_vehicle.substr(0, private_vehicle.find('/'));  // -> "vehicle"
+    std::string private_vehicle = resolveVehicleNamespace(name, "", "").substr(1);  // "~vehicle/a" -> "vehicle/a"
+    skip.push_back(private_vehicle.substr(0, private_vehicle.find('/')));           // -> "vehicle"
   }
+  return controllerParameterTable().unknownKeys(private_tree, private_ns, skip);
+}
 
-  std::vector<std::string> unknown;
-  if (private_tree.getType() != XmlRpcValue::TypeStruct)
-    return unknown;
-  XmlRpcValue tree(private_tree);
-  for (auto it = tree.begin(); it != tree.end(); ++it)
-  {
-    const std::string& top = it->first;
-    if (known.count(top) != 0 || top == private_vehicle)
-      continue;
-    if (it->second.getType() == XmlRpcValue::TypeStruct && (top == "position" || top == "attitude" || top == "limits"))
-    {
-      for (auto sub = it->second.begin(); sub != it->second.end(); ++sub)
-      {
-        if (known.count(top + "/" + sub->first) == 0)
-          unknown.push_back(withSlash(private_ns) + top + "/" + sub->first);
-      }
-      continue;
-    }
-    unknown.push_back(withSlash(private_ns) + top);
-  }
-  return unknown;
+std::string describeControllerConfig(const ControllerConfig& config, const std::string& vehicle_ns)
+{
+  std::ostringstream out;
+  out << "parameters: " << describeDefaulted(config.defaulted, controllerParameterTable().specs().size())
+      << "; vehicle from " << vehicle_ns << ": "
+      << describeDefaulted(config.vehicle_defaulted, controllerVehicleParameterTable().specs().size())
+      << "; m = " << config.vehicle.mass << " kg, hover rotor speed sqrt(m g / (4 k)) = " << std::fixed
+      << std::setprecision(1) << config.vehicle.hoverRotorSpeed() << " rad/s";
+  return out.str();
 }
 
 }  // namespace ros_layer

@@ -19,24 +19,21 @@ ControllerConfig loadOrThrow(const ros::NodeHandle& nh, const ros::NodeHandle& p
 {
   XmlRpc::XmlRpcValue private_tree;
   if (!private_nh.getParam("", private_tree))
-    private_tree = XmlRpc::XmlRpcValue();  // nothing set: every required key is reported missing
+    private_tree = XmlRpc::XmlRpcValue();  // nothing set: every key takes its default
   const std::string vehicle_ns =
       resolveVehicleNamespace(vehicleParametersName(private_tree), nh.getNamespace(), private_nh.getNamespace());
   XmlRpc::XmlRpcValue vehicle_tree;
   if (!ros::param::get(vehicle_ns, vehicle_tree))
     vehicle_tree = XmlRpc::XmlRpcValue();
   ControllerConfig config;
-  const std::vector<ConfigProblem> problems =
-      loadControllerConfig(private_tree, private_nh.getNamespace(), vehicle_tree, vehicle_ns, &config);
-  if (!problems.empty())
-  {
-    throw ControllerConfigError("invalid parameters (" + std::to_string(problems.size()) + "):\n" +
-                                formatConfigProblems(problems));
-  }
+  throwIfProblems(loadControllerConfig(private_tree, private_nh.getNamespace(), vehicle_tree, vehicle_ns, &config));
   for (const std::string& key : unknownControllerKeys(private_tree, private_nh.getNamespace()))
     ROS_WARN("quadcopter_sim controller: ignoring unknown parameter %s (a typo?)", key.c_str());
-  ROS_INFO("quadcopter_sim controller: vehicle parameters from %s (m = %g kg, max rotor speed %g rad/s)",
-           vehicle_ns.c_str(), config.vehicle.mass, config.vehicle.max_rotor_speed);
+  if (config.vehicle_defaulted.size() == controllerVehicleParameterTable().specs().size())
+    ROS_WARN("quadcopter_sim controller: no vehicle parameters under %s, so the controller assumes Table 1 of the "
+             "paper (set vehicle_parameters to the simulator's private namespace)",
+             vehicle_ns.c_str());
+  ROS_INFO("quadcopter_sim controller: %s", describeControllerConfig(config, vehicle_ns).c_str());
   return config;
 }
 

@@ -1,11 +1,10 @@
 #include "quadcopter_sim/ros/simulator_config.h"
 
 #include <cmath>
-#include <map>
-#include <set>
+#include <iomanip>
 #include <sstream>
+#include <tuple>
 
-#include "quadcopter_sim/ros/parameter_tree.h"
 #include "quadcopter_sim/rotation.h"
 
 namespace quadcopter_sim
@@ -16,27 +15,6 @@ namespace
 {
 using XmlRpc::XmlRpcValue;
 
-const char* typeName(XmlRpcValue::Type type)
-{
-  switch (type)
-  {
-    case XmlRpcValue::TypeBoolean:
-      return "a boolean";
-    case XmlRpcValue::TypeInt:
-      return "an integer";
-    case XmlRpcValue::TypeDouble:
-      return "a real number";
-    case XmlRpcValue::TypeString:
-      return "a string";
-    case XmlRpcValue::TypeArray:
-      return "a list";
-    case XmlRpcValue::TypeStruct:
-      return "a map";
-    default:
-      return "an unsupported value";
-  }
-}
-
 std::string show(double value)
 {
   std::ostringstream out;
@@ -45,386 +23,300 @@ std::string show(double value)
   return out.str();
 }
 
-/// Reads the parameter tree of one private namespace, recording problems with
-/// fully resolved key names.
-class Reader
+std::vector<double> v3(const Eigen::Vector3d& v)
 {
- public:
-  Reader(const XmlRpcValue& tree, const std::string& ns, std::vector<ConfigProblem>* problems)
-    : tree_(tree), ns_(ns.empty() || ns.back() != '/' ? ns + "/" : ns), problems_(problems)
-  {
-  }
+  return { v.x(), v.y(), v.z() };
+}
 
-  std::string resolve(const std::string& key) const { return ns_ + key; }
-
-  void problem(const std::string& key, const std::string& reason) { problems_->push_back({ resolve(key), reason }); }
-
-  /// The value at `key` ("a/b" walks into maps), or nullptr when it is absent.
-  const XmlRpcValue* find(const std::string& key) const { return findParameter(tree_, key); }
-
-  /// Reads a number (integers accepted). Missing and `required`: a problem.
-  bool number(const std::string& key, const char* unit, double* out, bool required = true)
-  {
-    const XmlRpcValue* value = find(key);
-    if (value == nullptr)
-    {
-      if (required)
-        problem(key, std::string("is missing (a number [") + unit + "]; see config/default.yaml)");
-      return false;
-    }
-    if (!toNumber(*value, out))
-    {
-      problem(key, std::string("must be a number [") + unit + "], got " + typeName(value->getType()));
-      return false;
-    }
-    return true;
-  }
-
-  bool boolean(const std::string& key, bool* out)
-  {
-    const XmlRpcValue* value = find(key);
-    if (value == nullptr)
-    {
-      problem(key, "is missing (true or false; see config/default.yaml)");
-      return false;
-    }
-    if (value->getType() != XmlRpcValue::TypeBoolean)
-    {
-      problem(key, std::string("must be true or false, got ") + typeName(value->getType()));
-      return false;
-    }
-    *out = static_cast<bool>(XmlRpcValue(*value));
-    return true;
-  }
-
-  bool text(const std::string& key, std::string* out)
-  {
-    const XmlRpcValue* value = find(key);
-    if (value == nullptr)
-    {
-      problem(key, "is missing (a string; see config/default.yaml)");
-      return false;
-    }
-    if (value->getType() != XmlRpcValue::TypeString)
-    {
-      problem(key, std::string("must be a string, got ") + typeName(value->getType()));
-      return false;
-    }
-    *out = static_cast<std::string>(XmlRpcValue(*value));
-    return true;
-  }
-
-  /// Reads a list of exactly N finite numbers.
-  template <int N>
-  bool vector(const std::string& key, const char* unit, Eigen::Matrix<double, N, 1>* out, bool required = true)
-  {
-    const XmlRpcValue* value = find(key);
-    const std::string expected = "a list of " + std::to_string(N) + " numbers [" + unit + "]";
-    if (value == nullptr)
-    {
-      if (required)
-        problem(key, "is missing (" + expected + "; see config/default.yaml)");
-      return false;
-    }
-    if (value->getType() != XmlRpcValue::TypeArray)
-    {
-      problem(key, "must be " + expected + ", got " + typeName(value->getType()));
-      return false;
-    }
-    if (value->size() != N)
-    {
-      problem(key, "must be " + expected + ", got a list of " + std::to_string(value->size()));
-      return false;
-    }
-    Eigen::Matrix<double, N, 1> result;
-    for (int i = 0; i < N; ++i)
-    {
-      if (!toNumber((*value)[i], &result[i]))
-      {
-        problem(key,
-                "must be " + expected + ", element " + std::to_string(i) + " is " + typeName((*value)[i].getType()));
-        return false;
-      }
-      if (!std::isfinite(result[i]))
-      {
-        problem(key, "must be " + expected + ", element " + std::to_string(i) + " is " + show(result[i]));
-        return false;
-      }
-    }
-    *out = result;
-    return true;
-  }
-
- private:
-  static bool toNumber(const XmlRpcValue& value, double* out) { return parameterToNumber(value, out); }
-
-  const XmlRpcValue& tree_;
-  std::string ns_;
-  std::vector<ConfigProblem>* problems_;
-};
-
-/// Keys the node reads, as "a/b" paths. Maps are walked into; anything else in
-/// the namespace is reported as unknown.
-const std::set<std::string>& knownKeys()
+ParameterTable makeSimulatorTable()
 {
-  // clang-format off
-  static const std::set<std::string> keys = {
-    // Model.
-    "gravity", "mass", "arm_length", "thrust_coefficient", "torque_coefficient", "rotor_inertia",
-    "gyro_rotor_inertia", "inertia/xx", "inertia/yy", "inertia/zz", "linear_drag/x", "linear_drag/y",
-    "linear_drag/z", "motor_time_constant", "max_rotor_speed", "model", "integrator", "ground/enabled",
-    "ground/height",
-    // Node.
-    "physics_rate", "odom_rate", "imu_rate", "tf_rate", "rotor_speeds_rate", "world_frame", "base_frame",
-    "initial_position", "initial_rpy", "initial_rotor_speeds", "command_timeout", "output_queue_size",
-    // Time.
-    "publish_clock", "clock_rate", "real_time_factor", "lossless_real_time_factor", "start_paused", "lockstep",
-    "lockstep_period",
-    // Sensors and disturbances.
-    "seed", "imu/gyroscope/noise_density", "imu/gyroscope/bias_random_walk", "imu/gyroscope/turn_on_bias",
-    "imu/gyroscope/turn_on_bias_stddev", "imu/gyroscope/scale_factor_error", "imu/accelerometer/noise_density",
-    "imu/accelerometer/bias_random_walk", "imu/accelerometer/turn_on_bias", "imu/accelerometer/turn_on_bias_stddev",
-    "imu/accelerometer/scale_factor_error", "imu/orientation_noise", "odometry_sensor/enabled",
-    "odometry_sensor/rate", "odometry_sensor/position_noise", "odometry_sensor/attitude_noise",
-    "odometry_sensor/linear_velocity_noise", "odometry_sensor/angular_velocity_noise", "wind", "wrench_duration",
-    "markers/enabled", "markers/rate",
-    // Read by diagnostic_updater.
-    "diagnostic_period",
+  // The defaults are those of the structs (Parameters is Table 1 of the paper), so
+  // the core, the loader and config/default.yaml (test_parameter_table) agree.
+  const Parameters p;
+  const SimulatorConfig c;
+  const Range any = Range::finite();
+  const Range positive = Range::positive();
+  const Range non_negative = Range::nonNegative();
+  std::vector<ParameterSpec> specs = {
+    // Model (eqs. 6-11, 21).
+    realParameter("gravity", "m/s^2", p.gravity, non_negative, "g"),
+    realParameter("mass", "kg", p.mass, positive, "m"),
+    realParameter("arm_length", "m", p.arm_length, positive, "l, rotor axis to centre of mass"),
+    realParameter("thrust_coefficient", "N s^2/rad^2", p.thrust_coefficient, positive, "k, rotor thrust k w^2 (eq. 6)"),
+    realParameter("torque_coefficient", "N m s^2/rad^2", p.torque_coefficient, non_negative,
+                  "b, rotor drag torque b w^2 (eq. 6)"),
+    realParameter("rotor_inertia", "kg m^2", p.rotor_inertia, non_negative, "I_M of the I_M dw/dt yaw torque (eq. 6)"),
+    defaultFrom(realParameter("gyro_rotor_inertia", "kg m^2", p.gyro_rotor_inertia, non_negative,
+                              "I_r of the gyroscopic term (eq. 11)"),
+                "rotor_inertia"),
+    realParameter("inertia/xx", "kg m^2", p.inertia.x(), positive, "I_xx, principal moment (eq. 5)"),
+    realParameter("inertia/yy", "kg m^2", p.inertia.y(), positive, "I_yy"),
+    realParameter("inertia/zz", "kg m^2", p.inertia.z(), positive, "I_zz"),
+    realParameter("linear_drag/x", "kg/s", p.linear_drag.x(), non_negative, "A_x, air drag -A v / m (eq. 21)"),
+    realParameter("linear_drag/y", "kg/s", p.linear_drag.y(), non_negative, "A_y"),
+    realParameter("linear_drag/z", "kg/s", p.linear_drag.z(), non_negative, "A_z"),
+    realParameter("motor_time_constant", "s", p.motor_time_constant, non_negative,
+                  "first-order motor lag; 0 = ideal motors, as in the paper"),
+    realParameter("max_rotor_speed", "rad/s", p.max_rotor_speed, positive,
+                  "rotor commands are clamped to [0, max]; at least the hover speed"),
+    stringParameter("model", "newton_euler", { "newton_euler", "euler_lagrange" },
+                    "rotational dynamics: quaternion Newton-Euler (eqs. 9-11) or Euler-Lagrange (eqs. 13-20)"),
+    stringParameter("integrator", "rk4", { "rk4", "euler" }, "fixed-step integrator"),
+    booleanParameter("ground/enabled", p.ground_enabled, "a horizontal ground plane exists"),
+    realParameter("ground/height", "m", p.ground_height, any, "its z in the world frame"),
+    // Timing.
+    realParameter("physics_rate", "Hz", c.physics_rate, Range::closed(10.0, 100000.0),
+                  "physics steps per second of simulated time"),
+    realParameter("odom_rate", "Hz", c.odom_rate, positive, "odom publication rate, <= physics_rate"),
+    realParameter("imu_rate", "Hz", c.imu_rate, positive, "imu publication rate, <= physics_rate"),
+    defaultFrom(realParameter("tf_rate", "Hz", c.tf_rate, positive, "world -> body tf rate, <= physics_rate"),
+                "odom_rate"),
+    defaultFrom(realParameter("rotor_speeds_rate", "Hz", c.rotor_speeds_rate, positive,
+                              "rotor_speeds rate, <= physics_rate"),
+                "odom_rate"),
+    realParameter("command_timeout", "s", c.command_timeout, non_negative,
+                  "simulated time without a valid command before the command becomes zero; 0 = never"),
+    // Frames.
+    stringParameter("world_frame", c.world_frame, {}, "tf frame of the world (ENU); not empty, no leading /"),
+    stringParameter("base_frame", c.base_frame, {}, "tf frame of the body (FLU); differs from world_frame"),
+    // Initial state.
+    vectorParameter("initial_position", "m", v3(c.initial_position), any,
+                    "[x, y, z] in the world frame; not below ground/height"),
+    vectorParameter("initial_rpy", "rad", v3(c.initial_rpy), any, "[roll, pitch, yaw], Z-Y-X (eq. 3)"),
+    vectorParameter("initial_rotor_speeds", "rad/s",
+                    { c.initial_rotor_speeds[0], c.initial_rotor_speeds[1], c.initial_rotor_speeds[2],
+                      c.initial_rotor_speeds[3] },
+                    non_negative, "rotor speeds and command at start, <= max_rotor_speed"),
+    // Time (docs/time.md).
+    booleanParameter("publish_clock", c.publish_clock, "the node is the time source and publishes /clock"),
+    realParameter("clock_rate", "Hz", c.clock_rate, positive, "/clock messages per simulated second, <= physics_rate"),
+    realParameter("real_time_factor", "", c.real_time_factor, non_negative,
+                  "simulated seconds per wall second; 0 = as fast as possible without losing messages"),
+    realParameter("lossless_real_time_factor", "", c.lossless_real_time_factor, positive,
+                  "the factor that real_time_factor 0 runs at (docs/benchmarks.md)"),
+    booleanParameter("start_paused", c.start_paused, "start paused"),
+    booleanParameter("lockstep", c.lockstep, "advance one lockstep_period per command"),
+    realParameter("lockstep_period", "s", c.lockstep_period, positive,
+                  "simulated time per command in lockstep; a whole number of physics steps"),
+    integerParameter("output_queue_size", "messages", c.output_queue_size, Range::closed(1.0, 1e6),
+                     "publisher queue length"),
+    // Sensors and disturbances (docs/noise.md).
+    integerParameter("seed", "", static_cast<double>(c.seed), Range::closed(0.0, 9007199254740992.0),
+                     "seeds every random generator; same seed, same samples"),
   };
-  // clang-format on
-  return keys;
-}
-
-void collectKeys(const XmlRpcValue& node, const std::string& prefix, std::vector<std::string>* out)
-{
-  for (auto it = node.begin(); it != node.end(); ++it)
+  const ImuNoiseParameters imu;
+  for (const char* sensor : { "gyroscope", "accelerometer" })
   {
-    const std::string key = prefix.empty() ? it->first : prefix + "/" + it->first;
-    if (knownKeys().count(key) != 0)
-      continue;
-    if (it->second.getType() == XmlRpcValue::TypeStruct)
-    {
-      bool is_prefix = false;
-      for (const std::string& known : knownKeys())
-        is_prefix = is_prefix || known.compare(0, key.size() + 1, key + "/") == 0;
-      if (is_prefix)
-      {
-        collectKeys(it->second, key, out);
-        continue;
-      }
-    }
-    out->push_back(key);
+    const bool gyro = std::string(sensor) == "gyroscope";
+    const InertialSensorNoise& n = gyro ? imu.gyroscope : imu.accelerometer;
+    const std::string base = std::string("imu/") + sensor + "/";
+    specs.push_back(vectorParameter(base + "noise_density", gyro ? "rad/s/sqrt(Hz)" : "m/s^2/sqrt(Hz)",
+                                    v3(n.noise_density), non_negative, "white noise density per axis"));
+    specs.push_back(vectorParameter(base + "bias_random_walk", gyro ? "rad/s^2/sqrt(Hz)" : "m/s^3/sqrt(Hz)",
+                                    v3(n.bias_random_walk), non_negative, "bias random walk per axis"));
+    specs.push_back(vectorParameter(base + "turn_on_bias", gyro ? "rad/s" : "m/s^2", v3(n.turn_on_bias), any,
+                                    "fixed turn-on bias per axis"));
+    specs.push_back(vectorParameter(base + "turn_on_bias_stddev", gyro ? "rad/s" : "m/s^2",
+                                    v3(n.turn_on_bias_stddev), non_negative,
+                                    "random turn-on bias per axis, drawn at start and reset"));
+    specs.push_back(vectorParameter(base + "scale_factor_error", "1", v3(n.scale_factor_error), any,
+                                    "reads (1 + s) truth"));
   }
-}
-
-/// The ROS key of a field named by the core's validation (they are the same).
-std::string keyOfCoreField(const std::string& field)
-{
-  return field;
+  const OdometryNoiseParameters odometry;
+  const std::vector<ParameterSpec> more = {
+    vectorParameter("imu/orientation_noise", "rad", v3(imu.orientation_noise), non_negative,
+                    "orientation error about world x, y, z, std dev"),
+    booleanParameter("odometry_sensor/enabled", c.odometry_sensor_enabled, "publish odometry_sensor/odom"),
+    realParameter("odometry_sensor/rate", "Hz", c.odometry_sensor_rate, positive, "<= physics_rate"),
+    vectorParameter("odometry_sensor/position_noise", "m", v3(odometry.position_noise), non_negative,
+                    "world frame, std dev"),
+    vectorParameter("odometry_sensor/attitude_noise", "rad", v3(odometry.attitude_noise), non_negative,
+                    "about world x, y, z, std dev"),
+    vectorParameter("odometry_sensor/linear_velocity_noise", "m/s", v3(odometry.linear_velocity_noise), non_negative,
+                    "body frame, std dev"),
+    vectorParameter("odometry_sensor/angular_velocity_noise", "rad/s", v3(odometry.angular_velocity_noise),
+                    non_negative, "body frame, std dev"),
+    vectorParameter("wind", "m/s", v3(c.wind), any, "constant wind in the world frame (eq. 21); also topic wind"),
+    realParameter("wrench_duration", "s", c.wrench_duration, non_negative,
+                  "how long an external_wrench acts; 0 = until the next one"),
+    booleanParameter("markers/enabled", c.markers_enabled, "publish the airframe on markers (rviz)"),
+    realParameter("markers/rate", "Hz", c.markers_rate, positive, "<= physics_rate"),
+    // Plausibility (inputs beyond these are rejected; generous defaults).
+    realParameter("limits/max_position", "m", c.limits.max_position, positive, "largest position norm"),
+    realParameter("limits/max_velocity", "m/s", c.limits.max_velocity, positive, "largest speed"),
+    realParameter("limits/max_body_rate", "rad/s", c.limits.max_body_rate, positive, "largest body rate norm"),
+    realParameter("limits/max_wind", "m/s", c.limits.max_wind, positive, "largest wind speed"),
+    realParameter("limits/max_external_force", "N", c.limits.max_external_force, positive,
+                  "largest external force norm"),
+    realParameter("limits/max_external_torque", "N m", c.limits.max_external_torque, positive,
+                  "largest external torque norm"),
+  };
+  specs.insert(specs.end(), more.begin(), more.end());
+  // diagnostic_period is read by diagnostic_updater in the same namespace.
+  return ParameterTable(std::move(specs), { "diagnostic_period" });
 }
 
 }  // namespace
 
+const ParameterTable& simulatorParameterTable()
+{
+  static const ParameterTable table = makeSimulatorTable();
+  return table;
+}
+
 std::vector<ConfigProblem> loadSimulatorConfig(const XmlRpc::XmlRpcValue& tree, const std::string& ns, SimulatorConfig* config)
 {
   std::vector<ConfigProblem> problems;
-  Reader read(tree, ns, &problems);
+  ParameterReader read(simulatorParameterTable(), tree, ns, &problems);
   SimulatorConfig c;
   Parameters& p = c.params;
 
-  read.number("gravity", "m/s^2", &p.gravity);
-  read.number("mass", "kg", &p.mass);
-  read.number("arm_length", "m", &p.arm_length);
-  read.number("thrust_coefficient", "N s^2/rad^2", &p.thrust_coefficient);
-  read.number("torque_coefficient", "N m s^2/rad^2", &p.torque_coefficient);
-  const bool have_rotor_inertia = read.number("rotor_inertia", "kg m^2", &p.rotor_inertia);
-  if (!read.number("gyro_rotor_inertia", "kg m^2", &p.gyro_rotor_inertia, false) && have_rotor_inertia &&
-      read.find("gyro_rotor_inertia") == nullptr)
-    p.gyro_rotor_inertia = p.rotor_inertia;  // I_r defaults to I_M
-  read.number("inertia/xx", "kg m^2", &p.inertia.x());
-  read.number("inertia/yy", "kg m^2", &p.inertia.y());
-  read.number("inertia/zz", "kg m^2", &p.inertia.z());
-  read.number("linear_drag/x", "kg/s", &p.linear_drag.x());
-  read.number("linear_drag/y", "kg/s", &p.linear_drag.y());
-  read.number("linear_drag/z", "kg/s", &p.linear_drag.z());
-  read.number("motor_time_constant", "s", &p.motor_time_constant);
-  read.number("max_rotor_speed", "rad/s", &p.max_rotor_speed);
-  read.boolean("ground/enabled", &p.ground_enabled);
-  read.number("ground/height", "m", &p.ground_height);
+  read.read("gravity", &p.gravity);
+  read.read("mass", &p.mass);
+  read.read("arm_length", &p.arm_length);
+  read.read("thrust_coefficient", &p.thrust_coefficient);
+  read.read("torque_coefficient", &p.torque_coefficient);
+  read.read("rotor_inertia", &p.rotor_inertia);
+  p.gyro_rotor_inertia = p.rotor_inertia;  // I_r defaults to I_M
+  read.read("gyro_rotor_inertia", &p.gyro_rotor_inertia);
+  read.read("inertia/xx", &p.inertia.x());
+  read.read("inertia/yy", &p.inertia.y());
+  read.read("inertia/zz", &p.inertia.z());
+  read.read("linear_drag/x", &p.linear_drag.x());
+  read.read("linear_drag/y", &p.linear_drag.y());
+  read.read("linear_drag/z", &p.linear_drag.z());
+  read.read("motor_time_constant", &p.motor_time_constant);
+  read.read("max_rotor_speed", &p.max_rotor_speed);
+  read.read("ground/enabled", &p.ground_enabled);
+  read.read("ground/height", &p.ground_height);
 
-  // The core names its fields exactly as the keys; only report on values that were
-  // read (a missing or mistyped key already has its problem).
-  std::set<std::string> reported;
-  for (const ConfigProblem& problem : problems)
-    reported.insert(problem.key);
+  // The core's own checks (e.g. the hover speed, the inertia's triangle inequality).
+  // Its fields are named as the keys; a key already reported is not reported twice.
   for (const ParameterProblem& problem : p.validate())
-  {
-    const std::string key = keyOfCoreField(problem.field);
-    if (reported.count(read.resolve(key)) == 0)
-      read.problem(key, problem.reason);
-  }
+    read.problem(problem.field, problem.reason);
 
-  // Rates: positive, finite, outputs not above the physics rate.
-  const bool read_physics = read.number("physics_rate", "Hz", &c.physics_rate);
-  // Only a valid physics rate bounds the other rates: a bad one is one error, not one per rate.
-  const bool have_physics =
-      read_physics && std::isfinite(c.physics_rate) && c.physics_rate >= 10.0 && c.physics_rate <= 100000.0;
-  if (read_physics && !have_physics)
-    read.problem("physics_rate", "must be in [10, 100000] Hz (got " + show(c.physics_rate) + ")");
-  auto output_rate = [&](const char* key, double* rate, bool required)
+  // Rates: outputs not above the physics rate (a bad physics rate is one problem,
+  // not one more for every rate compared with it).
+  const bool have_physics = read.read("physics_rate", &c.physics_rate);
+  auto output_rate = [&](const char* key, double* rate)
   {
-    if (!read.number(key, "Hz", rate, required))
-      return false;
-    if (!std::isfinite(*rate) || *rate <= 0.0)
-      read.problem(key, "must be a positive rate [Hz] (got " + show(*rate) + ")");
-    else if (have_physics && std::isfinite(c.physics_rate) && *rate > c.physics_rate)
+    if (read.read(key, rate) && have_physics && *rate > c.physics_rate)
       read.problem(key, "must not exceed physics_rate = " + show(c.physics_rate) + " Hz (got " + show(*rate) + ")");
-    return true;
   };
-  output_rate("odom_rate", &c.odom_rate, true);
-  output_rate("imu_rate", &c.imu_rate, true);
-  if (!output_rate("tf_rate", &c.tf_rate, false) && read.find("tf_rate") == nullptr)
-    c.tf_rate = c.odom_rate;
-  if (!output_rate("rotor_speeds_rate", &c.rotor_speeds_rate, false) && read.find("rotor_speeds_rate") == nullptr)
-    c.rotor_speeds_rate = c.odom_rate;
+  output_rate("odom_rate", &c.odom_rate);
+  output_rate("imu_rate", &c.imu_rate);
+  c.tf_rate = c.odom_rate;
+  output_rate("tf_rate", &c.tf_rate);
+  c.rotor_speeds_rate = c.odom_rate;
+  output_rate("rotor_speeds_rate", &c.rotor_speeds_rate);
   c.options.time_step = 1.0 / c.physics_rate;
 
   // Frames: tf2 frame ids, non-empty, without a leading slash, distinct.
-  const bool have_world = read.text("world_frame", &c.world_frame);
-  const bool have_base = read.text("base_frame", &c.base_frame);
-  for (const auto& frame :
-       { std::make_pair("world_frame", &c.world_frame), std::make_pair("base_frame", &c.base_frame) })
+  const bool have_world = read.read("world_frame", &c.world_frame);
+  const bool have_base = read.read("base_frame", &c.base_frame);
+  for (const auto& frame : { std::make_tuple("world_frame", &c.world_frame, have_world),
+                             std::make_tuple("base_frame", &c.base_frame, have_base) })
   {
-    if (read.find(frame.first) == nullptr || read.find(frame.first)->getType() != XmlRpcValue::TypeString)
+    const std::string& name = *std::get<1>(frame);
+    if (!std::get<2>(frame))
       continue;
-    if (frame.second->empty())
-      read.problem(frame.first, "must not be empty");
-    else if ((*frame.second)[0] == '/')
-      read.problem(frame.first, "must not start with '/' (tf2 frame ids have none; got \"" + *frame.second + "\")");
-    else if (frame.second->find_first_of(" \t\n") != std::string::npos)
-      read.problem(frame.first, "must not contain white space (got \"" + *frame.second + "\")");
+    if (name.empty())
+      read.problem(std::get<0>(frame), "must not be empty");
+    else if (name[0] == '/')
+      read.problem(std::get<0>(frame), "must not start with '/' (tf2 frame ids have none; got \"" + name + "\")");
+    else if (name.find_first_of(" \t\n") != std::string::npos)
+      read.problem(std::get<0>(frame), "must not contain white space (got \"" + name + "\")");
   }
   if (have_world && have_base && !c.world_frame.empty() && c.world_frame == c.base_frame)
     read.problem("base_frame", "must differ from world_frame (both are \"" + c.world_frame + "\")");
 
   // Initial state.
-  const bool have_position = read.vector<3>("initial_position", "m", &c.initial_position);
-  read.vector<3>("initial_rpy", "rad", &c.initial_rpy);
-  if (read.vector<4>("initial_rotor_speeds", "rad/s", &c.initial_rotor_speeds, false))
-  {
-    if ((c.initial_rotor_speeds.array() < 0.0).any())
-      read.problem("initial_rotor_speeds", "must not be negative");
-    else if (std::isfinite(p.max_rotor_speed) && (c.initial_rotor_speeds.array() > p.max_rotor_speed).any())
-      read.problem("initial_rotor_speeds", "must not exceed max_rotor_speed = " + show(p.max_rotor_speed) + " rad/s");
-  }
+  const bool have_position = read.read("initial_position", &c.initial_position);
+  read.read("initial_rpy", &c.initial_rpy);
+  if (read.read("initial_rotor_speeds", &c.initial_rotor_speeds) && std::isfinite(p.max_rotor_speed) &&
+      (c.initial_rotor_speeds.array() > p.max_rotor_speed).any())
+    read.problem("initial_rotor_speeds", "must not exceed max_rotor_speed = " + show(p.max_rotor_speed) + " rad/s");
   if (have_position && p.ground_enabled && std::isfinite(p.ground_height) && c.initial_position.z() < p.ground_height)
   {
     read.problem("initial_position", "z = " + show(c.initial_position.z()) + " m is below ground/height = " +
                                          show(p.ground_height) + " m (disable ground/enabled or start higher)");
   }
 
-  if (read.number("command_timeout", "s", &c.command_timeout) &&
-      !(std::isfinite(c.command_timeout) && c.command_timeout >= 0.0))
-    read.problem("command_timeout", "must be >= 0 [s] (0 = never; got " + show(c.command_timeout) + ")");
+  read.read("command_timeout", &c.command_timeout);
 
   std::string name;
-  if (read.text("model", &name) && !parseDynamicsModel(name, &c.options.model))
-    read.problem("model", "must be \"newton_euler\" or \"euler_lagrange\" (got \"" + name + "\")");
-  if (read.text("integrator", &name) && !parseIntegratorType(name, &c.options.integrator))
-    read.problem("integrator", "must be \"rk4\" or \"euler\" (got \"" + name + "\")");
+  if (read.read("model", &name))
+    parseDynamicsModel(name, &c.options.model);
+  if (read.read("integrator", &name))
+    parseIntegratorType(name, &c.options.integrator);
 
   // Time.
-  read.boolean("publish_clock", &c.publish_clock);
-  if (read.number("clock_rate", "Hz", &c.clock_rate))
-  {
-    if (!std::isfinite(c.clock_rate) || c.clock_rate <= 0.0)
-      read.problem("clock_rate", "must be a positive rate [Hz] (got " + show(c.clock_rate) + ")");
-    else if (have_physics && std::isfinite(c.physics_rate) && c.clock_rate > c.physics_rate)
-      read.problem("clock_rate",
-                   "must not exceed physics_rate = " + show(c.physics_rate) + " Hz (got " + show(c.clock_rate) + ")");
-  }
-  if (read.number("real_time_factor", "", &c.real_time_factor) &&
-      !(std::isfinite(c.real_time_factor) && c.real_time_factor >= 0.0))
-    read.problem("real_time_factor",
-                 "must be >= 0 (1 = real time, 0 = as fast as possible; got " + show(c.real_time_factor) + ")");
-  if (read.number("lossless_real_time_factor", "", &c.lossless_real_time_factor) &&
-      !(std::isfinite(c.lossless_real_time_factor) && c.lossless_real_time_factor > 0.0))
-    read.problem("lossless_real_time_factor", "must be > 0 (got " + show(c.lossless_real_time_factor) + ")");
-  read.boolean("start_paused", &c.start_paused);
-  read.boolean("lockstep", &c.lockstep);
-  if (read.number("lockstep_period", "s", &c.lockstep_period))
+  read.read("publish_clock", &c.publish_clock);
+  if (read.read("clock_rate", &c.clock_rate) && have_physics && c.clock_rate > c.physics_rate)
+    read.problem("clock_rate",
+                 "must not exceed physics_rate = " + show(c.physics_rate) + " Hz (got " + show(c.clock_rate) + ")");
+  read.read("real_time_factor", &c.real_time_factor);
+  read.read("lossless_real_time_factor", &c.lossless_real_time_factor);
+  read.read("start_paused", &c.start_paused);
+  read.read("lockstep", &c.lockstep);
+  if (read.read("lockstep_period", &c.lockstep_period) && have_physics)
   {
     const double steps = c.lockstep_period * c.physics_rate;
-    if (!std::isfinite(c.lockstep_period) || c.lockstep_period <= 0.0)
-      read.problem("lockstep_period", "must be > 0 [s] (got " + show(c.lockstep_period) + ")");
-    else if (have_physics && std::isfinite(steps) &&
-             (std::abs(steps - std::round(steps)) > 1e-6 * std::max(1.0, steps) || std::round(steps) < 1.0))
+    if (std::abs(steps - std::round(steps)) > 1e-6 * std::max(1.0, steps) || std::round(steps) < 1.0)
       read.problem("lockstep_period", "must be a whole number of physics steps (1 / physics_rate = " +
                                           show(1.0 / c.physics_rate) + " s; got " + show(c.lockstep_period) + " s)");
-    else if (std::isfinite(steps))
+    else
       c.lockstep_steps = static_cast<int>(std::lround(steps));
   }
-  double queue = 0.0;
-  if (read.number("output_queue_size", "messages", &queue, false))
-  {
-    if (!(std::isfinite(queue) && queue >= 1.0 && queue <= 1e6 && queue == std::floor(queue)))
-      read.problem("output_queue_size", "must be a whole number in [1, 1000000] (got " + show(queue) + ")");
-    else
-      c.output_queue_size = static_cast<int>(queue);
-  }
+  read.read("output_queue_size", &c.output_queue_size);
 
-  // Sensors (optional: absent = noise-free) and disturbances.
-  double seed = 0.0;
-  if (read.number("seed", "", &seed, false) &&
-      !(std::isfinite(seed) && seed >= 0.0 && seed == std::floor(seed) && seed <= 9007199254740992.0))
-    read.problem("seed", "must be a whole number >= 0 (got " + show(seed) + ")");
-  else
-    c.seed = static_cast<std::uint64_t>(seed);
+  // Sensors and disturbances.
+  read.read("seed", &c.seed);
   for (const char* sensor : { "gyroscope", "accelerometer" })
   {
     InertialSensorNoise& n = std::string(sensor) == "gyroscope" ? c.imu_noise.gyroscope : c.imu_noise.accelerometer;
-    const bool gyro = std::string(sensor) == "gyroscope";
     const std::string base = std::string("imu/") + sensor + "/";
-    read.vector<3>(base + "noise_density", gyro ? "rad/s/sqrt(Hz)" : "m/s^2/sqrt(Hz)", &n.noise_density, false);
-    read.vector<3>(base + "bias_random_walk", gyro ? "rad/s^2/sqrt(Hz)" : "m/s^3/sqrt(Hz)", &n.bias_random_walk, false);
-    read.vector<3>(base + "turn_on_bias", gyro ? "rad/s" : "m/s^2", &n.turn_on_bias, false);
-    read.vector<3>(base + "turn_on_bias_stddev", gyro ? "rad/s" : "m/s^2", &n.turn_on_bias_stddev, false);
-    read.vector<3>(base + "scale_factor_error", "1", &n.scale_factor_error, false);
+    read.read(base + "noise_density", &n.noise_density);
+    read.read(base + "bias_random_walk", &n.bias_random_walk);
+    read.read(base + "turn_on_bias", &n.turn_on_bias);
+    read.read(base + "turn_on_bias_stddev", &n.turn_on_bias_stddev);
+    read.read(base + "scale_factor_error", &n.scale_factor_error);
   }
-  read.vector<3>("imu/orientation_noise", "rad", &c.imu_noise.orientation_noise, false);
+  read.read("imu/orientation_noise", &c.imu_noise.orientation_noise);
   for (const ParameterProblem& problem : c.imu_noise.validate())
     read.problem(problem.field, problem.reason);
-  {
-    const XmlRpcValue* enabled = read.find("odometry_sensor/enabled");
-    if (enabled != nullptr)
-      read.boolean("odometry_sensor/enabled", &c.odometry_sensor_enabled);
-  }
-  if (read.number("odometry_sensor/rate", "Hz", &c.odometry_sensor_rate, false))
-  {
-    if (!std::isfinite(c.odometry_sensor_rate) || c.odometry_sensor_rate <= 0.0)
-      read.problem("odometry_sensor/rate", "must be a positive rate [Hz] (got " + show(c.odometry_sensor_rate) + ")");
-    else if (have_physics && std::isfinite(c.physics_rate) && c.odometry_sensor_rate > c.physics_rate)
-      read.problem("odometry_sensor/rate", "must not exceed physics_rate = " + show(c.physics_rate) + " Hz");
-  }
-  read.vector<3>("odometry_sensor/position_noise", "m", &c.odometry_noise.position_noise, false);
-  read.vector<3>("odometry_sensor/attitude_noise", "rad", &c.odometry_noise.attitude_noise, false);
-  read.vector<3>("odometry_sensor/linear_velocity_noise", "m/s", &c.odometry_noise.linear_velocity_noise, false);
-  read.vector<3>("odometry_sensor/angular_velocity_noise", "rad/s", &c.odometry_noise.angular_velocity_noise, false);
+  read.read("odometry_sensor/enabled", &c.odometry_sensor_enabled);
+  if (read.read("odometry_sensor/rate", &c.odometry_sensor_rate) && have_physics &&
+      c.odometry_sensor_rate > c.physics_rate)
+    read.problem("odometry_sensor/rate", "must not exceed physics_rate = " + show(c.physics_rate) + " Hz");
+  read.read("odometry_sensor/position_noise", &c.odometry_noise.position_noise);
+  read.read("odometry_sensor/attitude_noise", &c.odometry_noise.attitude_noise);
+  read.read("odometry_sensor/linear_velocity_noise", &c.odometry_noise.linear_velocity_noise);
+  read.read("odometry_sensor/angular_velocity_noise", &c.odometry_noise.angular_velocity_noise);
   for (const ParameterProblem& problem : c.odometry_noise.validate())
     read.problem(problem.field, problem.reason);
-  read.vector<3>("wind", "m/s", &c.wind, false);
-  if (read.number("wrench_duration", "s", &c.wrench_duration, false) &&
-      !(std::isfinite(c.wrench_duration) && c.wrench_duration >= 0.0))
-    read.problem("wrench_duration",
-                 "must be >= 0 [s] (0 = until the next wrench; got " + show(c.wrench_duration) + ")");
+  read.read("wind", &c.wind);
+  read.read("wrench_duration", &c.wrench_duration);
 
-  if (read.find("markers/enabled") != nullptr)
-    read.boolean("markers/enabled", &c.markers_enabled);
-  if (read.number("markers/rate", "Hz", &c.markers_rate, false) &&
-      !(std::isfinite(c.markers_rate) && c.markers_rate > 0.0 && (!have_physics || c.markers_rate <= c.physics_rate)))
-    read.problem("markers/rate",
-                 "must be a positive rate [Hz], at most physics_rate (got " + show(c.markers_rate) + ")");
+  read.read("markers/enabled", &c.markers_enabled);
+  if (read.read("markers/rate", &c.markers_rate) && have_physics && c.markers_rate > c.physics_rate)
+    read.problem("markers/rate", "must not exceed physics_rate = " + show(c.physics_rate) + " Hz (got " +
+                                     show(c.markers_rate) + ")");
 
+  read.read("limits/max_position", &c.limits.max_position);
+  read.read("limits/max_velocity", &c.limits.max_velocity);
+  read.read("limits/max_body_rate", &c.limits.max_body_rate);
+  read.read("limits/max_wind", &c.limits.max_wind);
+  read.read("limits/max_external_force", &c.limits.max_external_force);
+  read.read("limits/max_external_torque", &c.limits.max_external_torque);
+  if (c.wind.norm() > c.limits.max_wind)
+    read.problem("wind", "|wind| = " + show(c.wind.norm()) + " m/s exceeds limits/max_wind = " +
+                             show(c.limits.max_wind) + " m/s");
+  if (c.initial_position.norm() > c.limits.max_position)
+    read.problem("initial_position", "|initial_position| = " + show(c.initial_position.norm()) +
+                                         " m exceeds limits/max_position = " + show(c.limits.max_position) + " m");
+
+  c.defaulted = read.defaulted();
   if (problems.empty())
     *config = c;
   return problems;
@@ -441,21 +333,17 @@ State initialState(const SimulatorConfig& config)
 
 std::vector<std::string> unknownKeys(const XmlRpc::XmlRpcValue& tree, const std::string& ns)
 {
-  std::vector<std::string> keys;
-  if (tree.getType() == XmlRpc::XmlRpcValue::TypeStruct)
-    collectKeys(tree, "", &keys);
-  const std::string prefix = ns.empty() || ns.back() != '/' ? ns + "/" : ns;
-  for (std::string& key : keys)
-    key = prefix + key;
-  return keys;
+  return simulatorParameterTable().unknownKeys(tree, ns);
 }
 
-std::string formatConfigProblems(const std::vector<ConfigProblem>& problems)
+std::string describeSimulatorConfig(const SimulatorConfig& config)
 {
-  std::string text;
-  for (const ConfigProblem& problem : problems)
-    text += "  " + problem.key + ": " + problem.reason + "\n";
-  return text;
+  std::ostringstream out;
+  out.precision(4);
+  out << "parameters: " << describeDefaulted(config.defaulted, simulatorParameterTable().specs().size())
+      << "; m = " << config.params.mass << " kg, hover rotor speed sqrt(m g / (4 k)) = " << std::fixed
+      << std::setprecision(1) << config.params.hoverRotorSpeed() << " rad/s";
+  return out.str();
 }
 
 }  // namespace ros_layer

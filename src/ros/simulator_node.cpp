@@ -33,16 +33,12 @@ SimulatorConfig loadOrThrow(const ros::NodeHandle& private_nh)
 {
   XmlRpc::XmlRpcValue tree;
   if (!private_nh.getParam("", tree))
-    tree = XmlRpc::XmlRpcValue();  // nothing set: every required key is reported missing
+    tree = XmlRpc::XmlRpcValue();  // nothing set: every key takes its default
   SimulatorConfig config;
-  const std::vector<ConfigProblem> problems = loadSimulatorConfig(tree, private_nh.getNamespace(), &config);
-  if (!problems.empty())
-  {
-    throw ConfigError("invalid parameters (" + std::to_string(problems.size()) + "):\n" +
-                      formatConfigProblems(problems));
-  }
+  throwIfProblems(loadSimulatorConfig(tree, private_nh.getNamespace(), &config));
   for (const std::string& key : unknownKeys(tree, private_nh.getNamespace()))
     ROS_WARN("quadcopter_sim: ignoring unknown parameter %s (a typo?)", key.c_str());
+  ROS_INFO("quadcopter_sim: %s", describeSimulatorConfig(config).c_str());
   return config;
 }
 

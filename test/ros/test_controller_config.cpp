@@ -91,7 +91,8 @@ TEST(ControllerConfig, NamesEveryBadKeyWithItsResolvedName)
   XmlRpcValue g = gains();
   g["position"]["kp_xy"] = "stiff";
   g["attitude"]["kd_roll_pitch"] = -1.0;
-  g["limits"].clear();  // drops both limits
+  g["limits"]["max_tilt"] = 3.0;                        // beyond pi/2
+  g["limits"]["max_vertical_acceleration"] = "gentle";  // not a number
   XmlRpcValue v = vehicle();
   v["mass"] = 0.0;
   v["inertia"]["zz"] = std::numeric_limits<double>::quiet_NaN();
@@ -118,12 +119,33 @@ TEST(ControllerConfig, TheVerticalLimitMustBeBelowGravity)
   EXPECT_EQ(problems[0].key, "/uav/controller/limits/max_vertical_acceleration");
 }
 
-TEST(ControllerConfig, AnEmptyVehicleNamespaceIsExplained)
+TEST(ControllerConfig, NothingSetFliesTable1WithTheDefaultGains)
 {
+  // No parameter in either namespace: the gains of ControllerGains (config/controller.yaml)
+  // and the vehicle of Table 1, every key listed as defaulted.
   ControllerConfig config;
-  const auto problems = loadControllerConfig(gains(), kPrivateNs, XmlRpcValue(), "/uav/nowhere", &config);
-  EXPECT_TRUE(has(problems, "/uav/nowhere/mass")) << keys(problems);
-  EXPECT_TRUE(has(problems, "/uav/controller/vehicle_parameters")) << keys(problems);
+  const auto problems = loadControllerConfig(XmlRpcValue(), kPrivateNs, XmlRpcValue(), "/uav/nowhere", &config);
+  ASSERT_TRUE(problems.empty()) << keys(problems);
+  const ControllerGains gains;
+  const Parameters table1;
+  EXPECT_EQ(config.gains.position_kp_xy, gains.position_kp_xy);
+  EXPECT_EQ(config.gains.max_tilt, gains.max_tilt);
+  EXPECT_EQ(config.vehicle.mass, table1.mass);
+  EXPECT_EQ(config.vehicle.thrust_coefficient, table1.thrust_coefficient);
+  EXPECT_EQ(config.vehicle.inertia, table1.inertia);
+  EXPECT_EQ(config.vehicle_parameters, "sim");
+  EXPECT_EQ(config.defaulted.size(), controllerParameterTable().specs().size());
+  EXPECT_EQ(config.vehicle_defaulted.size(), controllerVehicleParameterTable().specs().size());
+  const std::string line = describeControllerConfig(config, "/uav/nowhere");
+  EXPECT_NE(line.find("/uav/nowhere"), std::string::npos) << line;
+  EXPECT_NE(line.find("620.6 rad/s"), std::string::npos) << line;
+
+  // Only the mass given: that one is read, the rest defaults.
+  XmlRpcValue v;
+  v["mass"] = 0.6;
+  ASSERT_TRUE(loadControllerConfig(XmlRpcValue(), kPrivateNs, v, kVehicleNs, &config).empty());
+  EXPECT_EQ(config.vehicle.mass, 0.6);
+  EXPECT_EQ(config.vehicle_defaulted.size(), controllerVehicleParameterTable().specs().size() - 1);
 }
 
 TEST(ControllerConfig, UnknownKeysAreReported)

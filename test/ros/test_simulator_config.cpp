@@ -27,45 +27,11 @@ XmlRpcValue list(std::initializer_list<double> values)
   return v;
 }
 
-/// The tree that config/default.yaml produces.
+/// The tree of every default, from the simulator's parameter table (what
+/// config/default.yaml holds: test_parameter_table proves it).
 XmlRpcValue defaults()
 {
-  XmlRpcValue t;
-  t["gravity"] = 9.81;
-  t["mass"] = 0.468;
-  t["arm_length"] = 0.225;
-  t["thrust_coefficient"] = 2.980e-6;
-  t["torque_coefficient"] = 1.140e-7;
-  t["rotor_inertia"] = 3.357e-5;
-  t["inertia"]["xx"] = 4.856e-3;
-  t["inertia"]["yy"] = 4.856e-3;
-  t["inertia"]["zz"] = 8.801e-3;
-  t["linear_drag"]["x"] = 0.25;
-  t["linear_drag"]["y"] = 0.25;
-  t["linear_drag"]["z"] = 0.25;
-  t["motor_time_constant"] = 0.0;
-  t["max_rotor_speed"] = 1000.0;
-  t["model"] = "newton_euler";
-  t["integrator"] = "rk4";
-  t["ground"]["enabled"] = true;
-  t["ground"]["height"] = 0.0;
-  t["physics_rate"] = 1000.0;
-  t["odom_rate"] = 100.0;
-  t["imu_rate"] = 200.0;
-  t["command_timeout"] = 0.0;
-  t["world_frame"] = "world";
-  t["base_frame"] = "base_link";
-  t["initial_position"] = list({ 0.0, 0.0, 0.0 });
-  t["initial_rpy"] = list({ 0.0, 0.0, 0.0 });
-  t["initial_rotor_speeds"] = list({ 0.0, 0.0, 0.0, 0.0 });
-  t["publish_clock"] = false;
-  t["clock_rate"] = 1000.0;
-  t["real_time_factor"] = 1.0;
-  t["lossless_real_time_factor"] = 100.0;
-  t["start_paused"] = false;
-  t["lockstep"] = false;
-  t["lockstep_period"] = 0.01;
-  return t;
+  return simulatorParameterTable().defaultsTree();
 }
 
 std::vector<ConfigProblem> load(const XmlRpcValue& tree, SimulatorConfig* config = nullptr)
@@ -88,6 +54,8 @@ TEST(SimulatorConfig, DefaultsLoad)
   SimulatorConfig c;
   const auto problems = load(defaults(), &c);
   ASSERT_TRUE(problems.empty()) << formatConfigProblems(problems);
+  // Only the keys whose default is another key's value are absent from the defaults.
+  EXPECT_EQ(c.defaulted, std::vector<std::string>({ "gyro_rotor_inertia", "tf_rate", "rotor_speeds_rate" }));
   EXPECT_EQ(c.params.mass, 0.468);
   EXPECT_EQ(c.params.inertia.z(), 8.801e-3);
   EXPECT_EQ(c.params.gyro_rotor_inertia, c.params.rotor_inertia);  // I_r defaults to I_M
@@ -171,7 +139,7 @@ TEST(SimulatorConfig, EachBadValueIsNamedWithItsReason)
 
   t = defaults();
   t["mass"] = std::numeric_limits<double>::quiet_NaN();
-  expectOneProblem(t, "mass", "finite");
+  expectOneProblem(t, "mass", "must be a finite number > 0 [kg]");
 
   t = defaults();
   t["arm_length"] = -0.2;
@@ -195,7 +163,7 @@ TEST(SimulatorConfig, EachBadValueIsNamedWithItsReason)
 
   t = defaults();
   t["odom_rate"] = 0;
-  expectOneProblem(t, "odom_rate", "positive");
+  expectOneProblem(t, "odom_rate", "must be > 0 [Hz]");
 
   t = defaults();
   t["physics_rate"] = -1000.0;
@@ -208,7 +176,7 @@ TEST(SimulatorConfig, EachBadValueIsNamedWithItsReason)
   {
     t = defaults();
     t["physics_rate"] = bad;
-    expectOneProblem(t, "physics_rate", "must be in [10, 100000] Hz");
+    expectOneProblem(t, "physics_rate", "must be in [10, 100000] [Hz]");
   }
 
   t = defaults();
@@ -245,7 +213,7 @@ TEST(SimulatorConfig, EachBadValueIsNamedWithItsReason)
 
   t = defaults();
   t["initial_rotor_speeds"] = list({ 0.0, -1.0, 0.0, 0.0 });
-  expectOneProblem(t, "initial_rotor_speeds", "negative");
+  expectOneProblem(t, "initial_rotor_speeds", "element 1 must be >= 0 [rad/s]");
 
   t = defaults();
   t["max_rotor_speed"] = 100.0;
@@ -277,7 +245,7 @@ TEST(SimulatorConfig, EachBadValueIsNamedWithItsReason)
 
   t = defaults();
   t["seed"] = -3;
-  expectOneProblem(t, "seed", "whole number");
+  expectOneProblem(t, "seed", "in [0, ");
 
   t = defaults();
   t["odometry_sensor"]["rate"] = 5000.0;
@@ -285,7 +253,7 @@ TEST(SimulatorConfig, EachBadValueIsNamedWithItsReason)
 
   t = defaults();
   t["wind"] = list({ 1.0, std::numeric_limits<double>::quiet_NaN(), 0.0 });
-  expectOneProblem(t, "wind", "element 1");
+  expectOneProblem(t, "wind", "element 1 (y) must be a finite number");
 
   t = defaults();
   t["wrench_duration"] = -1.0;
@@ -293,32 +261,81 @@ TEST(SimulatorConfig, EachBadValueIsNamedWithItsReason)
 
   t = defaults();
   t["markers"]["rate"] = 0.0;
-  expectOneProblem(t, "markers/rate", "positive");
+  expectOneProblem(t, "markers/rate", "> 0");
 
   t = defaults();
   t["inertia"]["zz"] = 1.0;
   expectOneProblem(t, "inertia/zz", "exceeds the sum of the other two");
 }
 
-TEST(SimulatorConfig, MissingKeysAreAllReportedAtOnce)
+TEST(SimulatorConfig, NothingSetIsTable1)
 {
-  XmlRpcValue t = defaults();
-  XmlRpcValue smaller;
-  for (auto it = t.begin(); it != t.end(); ++it)
-    if (it->first != "mass" && it->first != "inertia" && it->first != "world_frame")
-      smaller[it->first] = it->second;
-  const auto problems = load(smaller);
+  // No parameter at all: a valid configuration, every key at its default, the model
+  // Table 1 of the paper (the defaults of Parameters).
+  SimulatorConfig c;
+  const auto problems = load(XmlRpcValue(), &c);
+  ASSERT_TRUE(problems.empty()) << formatConfigProblems(problems);
+  EXPECT_EQ(c.defaulted.size(), simulatorParameterTable().specs().size());
+  const Parameters table1;
+  EXPECT_EQ(c.params.mass, table1.mass);
+  EXPECT_EQ(c.params.thrust_coefficient, table1.thrust_coefficient);
+  EXPECT_EQ(c.params.inertia, table1.inertia);
+  EXPECT_EQ(c.params.gyro_rotor_inertia, c.params.rotor_inertia);
+  EXPECT_EQ(c.physics_rate, 1000.0);
+  EXPECT_EQ(c.tf_rate, c.odom_rate);
+  EXPECT_EQ(c.lockstep_steps, 10);
+  EXPECT_EQ(c.world_frame, "world");
+  EXPECT_TRUE(c.imu_noise.isNoiseFree());
+  // The hover speed of the start-up line, sqrt(m g / (4 k)) = 620.6 rad/s for Table 1.
+  const double kHoverTolerance = 0.05;  // [rad/s], the line's last digit
+  EXPECT_NEAR(c.params.hoverRotorSpeed(), 620.6, kHoverTolerance);
+  const std::string line = describeSimulatorConfig(c);
+  EXPECT_NE(line.find("every key"), std::string::npos) << line;
+  EXPECT_NE(line.find("620.6 rad/s"), std::string::npos) << line;
+}
+
+TEST(SimulatorConfig, AbsentKeysTakeTheirDefaultsAndAreListed)
+{
+  XmlRpcValue t;
+  t["mass"] = 1.0;
+  t["odom_rate"] = 50.0;
+  t["inertia"]["zz"] = 9e-3;
+  SimulatorConfig c;
+  const auto problems = load(t, &c);
+  ASSERT_TRUE(problems.empty()) << formatConfigProblems(problems);
+  EXPECT_EQ(c.params.mass, 1.0);
+  EXPECT_EQ(c.params.inertia.z(), 9e-3);
+  EXPECT_EQ(c.params.inertia.x(), Parameters().inertia.x());
+  EXPECT_EQ(c.tf_rate, 50.0);  // = odom_rate, the one set
+  EXPECT_EQ(c.rotor_speeds_rate, 50.0);
+  EXPECT_EQ(c.defaulted.size(), simulatorParameterTable().specs().size() - 3);
+  for (const std::string& key : c.defaulted)
+  {
+    EXPECT_NE(key, "mass");
+    EXPECT_NE(key, "inertia/zz");
+  }
+  const std::string line = describeSimulatorConfig(c);
+  EXPECT_NE(line.find("inertia/xx"), std::string::npos) << line;
+  EXPECT_EQ(line.find("mass,"), std::string::npos) << line;
+  // sqrt(1 * 9.81 / (4 * 2.98e-6)) = 907.2 rad/s.
+  EXPECT_NE(line.find("907.2 rad/s"), std::string::npos) << line;
+}
+
+TEST(SimulatorConfig, EveryBadKeyIsReportedAtOnce)
+{
+  XmlRpcValue t;
+  t["mass"] = "heavy";
+  t["inertia"]["xx"] = -1.0;
+  t["world_frame"] = 3;
+  t["physics_rate"] = 5.0;
+  t["model"] = "lagrange";
+  const auto problems = load(t);
   std::string keys;
   for (const auto& p : problems)
     keys += p.key + " ";
-  EXPECT_NE(keys.find(kNs + "/mass "), std::string::npos) << keys;
-  EXPECT_NE(keys.find(kNs + "/inertia/xx "), std::string::npos) << keys;
-  EXPECT_NE(keys.find(kNs + "/inertia/zz "), std::string::npos) << keys;
-  EXPECT_NE(keys.find(kNs + "/world_frame "), std::string::npos) << keys;
+  for (const char* key : { "mass", "inertia/xx", "world_frame", "physics_rate", "model" })
+    EXPECT_NE(keys.find(kNs + "/" + key + " "), std::string::npos) << keys;
   EXPECT_EQ(problems.size(), 5u) << formatConfigProblems(problems);
-
-  // Nothing set at all: every required key, not a crash.
-  EXPECT_GE(load(XmlRpcValue()).size(), 20u);
 }
 
 TEST(SimulatorConfig, NothingIsLoadedWhenSomethingIsWrong)

@@ -6,6 +6,8 @@
 //  - that vehicle namespace (by default `sim`, the simulator next to the controller):
 //    gravity, mass, arm_length, thrust_coefficient, torque_coefficient, inertia/*,
 //    max_rotor_speed, with the same keys and units as config/default.yaml.
+// Absent keys take the defaults of the parameter tables (parameter_table.h): the gains
+// of config/controller.yaml and the vehicle of Table 1.
 #pragma once
 
 #include <string>
@@ -31,6 +33,9 @@ struct ControllerConfig
   /// Where the vehicle keys are, as given: relative to the node's namespace, absolute
   /// ("/..."), or private ("~vehicle"). Optional; default "sim".
   std::string vehicle_parameters = "sim";
+  /// The keys that took their defaults: private ones, and vehicle ones.
+  std::vector<std::string> defaulted;
+  std::vector<std::string> vehicle_defaulted;
 };
 
 /// The value of `vehicle_parameters` in the private tree, or "sim" when it is
@@ -45,6 +50,10 @@ std::string vehicleParametersName(const XmlRpc::XmlRpcValue& private_tree);
 std::vector<ConfigProblem> loadControllerConfig(const XmlRpc::XmlRpcValue& private_tree, const std::string& private_ns,
                                                 const XmlRpc::XmlRpcValue& vehicle_tree, const std::string& vehicle_ns,
                                                 ControllerConfig* config);
+
+/// The controller's start-up line: which keys took defaults, where the vehicle was
+/// read, and its hover rotor speed.
+std::string describeControllerConfig(const ControllerConfig& config, const std::string& vehicle_ns);
 
 /// Keys in the private tree that the controller does not know (likely typos), resolved.
 std::vector<std::string> unknownControllerKeys(const XmlRpc::XmlRpcValue& private_tree, const std::string& private_ns);

@@ -21,12 +21,8 @@ namespace quadcopter_sim
 namespace ros_layer
 {
 /// Thrown by the constructor when the configuration is invalid; what() lists every
-/// bad key by its resolved name.
-class ControllerConfigError : public std::runtime_error
-{
- public:
-  using std::runtime_error::runtime_error;
-};
+/// bad key by its resolved name. The package's one parameter exception.
+using ControllerConfigError = ParameterError;
 
 /// The state carried by an odometry message of the conventions: pose in the world,
 /// twist in the body frame (the velocity is rotated into the world frame here).

@@ -1,5 +1,7 @@
 // The simulator's configuration (read by the node, the offline tool and, per
-// vehicle, the swarm), and the loader that checks it. The loader is a pure function of the parameter tree (an
+// vehicle, the swarm), and the loader that checks it against the simulator's
+// parameter table (parameter_table.h): an absent key takes its documented default, a
+// present one is checked. The loader is a pure function of the parameter tree (an
 // XmlRpcValue), so it is unit-tested without a master.
 #pragma once
 
@@ -13,11 +15,25 @@
 #include "quadcopter_sim/parameters.h"
 #include "quadcopter_sim/simulator.h"
 #include "quadcopter_sim/state.h"
+#include "quadcopter_sim/ros/parameter_table.h"
 
 namespace quadcopter_sim
 {
 namespace ros_layer
 {
+/// Bounds of physical plausibility: an input (set_state, wind, external wrench)
+/// beyond them is rejected, and a state that leaves them is reported. Generous
+/// defaults (limits/... keys).
+struct PlausibilityLimits
+{
+  double max_position = 1.0e5;         ///< |position| [m]
+  double max_velocity = 1.0e3;         ///< |velocity| [m/s]
+  double max_body_rate = 1.0e3;        ///< |body rate| [rad/s]
+  double max_wind = 100.0;             ///< |wind| [m/s]
+  double max_external_force = 1.0e4;   ///< |external force| [N]
+  double max_external_torque = 1.0e3;  ///< |external torque| [N m]
+};
+
 /// The node's configuration: the core's parameters plus timing, frames and the
 /// initial state. Units in brackets.
 struct SimulatorConfig
@@ -61,29 +77,32 @@ struct SimulatorConfig
 
   bool markers_enabled = false;  ///< publish the airframe as a MarkerArray on "markers" (rviz)
   double markers_rate = 20.0;    ///< [Hz]
-};
 
-/// One bad key, named by its fully resolved name (e.g. "/quadcopter/sim/mass").
-struct ConfigProblem
-{
-  std::string key;
-  std::string reason;
+  PlausibilityLimits limits;  ///< limits/...
+
+  /// The keys that were absent and took their defaults (relative names, in table
+  /// order), for the node's start-up line.
+  std::vector<std::string> defaulted;
 };
 
 /// Reads and validates the configuration from `tree`, the parameter tree of the
-/// node's private namespace `ns` (used only to resolve key names in messages).
-/// Returns every problem found; the config is usable only when none is.
+/// node's private namespace `ns` (used only to resolve key names in messages). An
+/// absent key takes the default of simulatorParameterTable() (Table 1 of the paper
+/// for the model), so an empty tree is a valid configuration. Returns every problem
+/// found (type, range, and the checks between keys and of the core); `config` is
+/// set only when there is none.
 std::vector<ConfigProblem> loadSimulatorConfig(const XmlRpc::XmlRpcValue& tree, const std::string& ns, SimulatorConfig* config);
 
 /// The configured initial state: initial_position, initial_rpy (eq. 3) and
 /// initial_rotor_speeds, at rest.
 State initialState(const SimulatorConfig& config);
 
-/// Keys in `tree` that the node does not know (likely typos), resolved.
+/// Keys in `tree` that the node does not know (likely typos), resolved, sorted.
 std::vector<std::string> unknownKeys(const XmlRpc::XmlRpcValue& tree, const std::string& ns);
 
-/// One line per problem: "  <key>: <reason>".
-std::string formatConfigProblems(const std::vector<ConfigProblem>& problems);
+/// The node's start-up line: which keys took defaults and the hover rotor speed
+/// sqrt(m g / (4 k)) (eq. 7 with T = m g).
+std::string describeSimulatorConfig(const SimulatorConfig& config);
 
 }  // namespace ros_layer
 }  // namespace quadcopter_sim

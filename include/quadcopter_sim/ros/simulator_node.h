@@ -36,12 +36,8 @@ namespace quadcopter_sim
 namespace ros_layer
 {
 /// Thrown by the constructor when the configuration is invalid; what() lists
-/// every bad key by its resolved name.
-class ConfigError : public std::runtime_error
-{
- public:
-  using std::runtime_error::runtime_error;
-};
+/// every bad key by its resolved name. The package's one parameter exception.
+using ConfigError = ParameterError;
 
 /// Counters of what the node did, for diagnostics and tests.
 struct NodeStatistics
