@@ -225,6 +225,7 @@ if(CATKIN_ENABLE_TESTING)
     ${${PROJECT_NAME}_EXPORTED_TARGETS})
   add_dependencies(tests test_lockstep_offline)
   add_rostest(test/ros/bad_parameters.test DEPENDENCIES ${PROJECT_NAME}_node)
+  add_rostest(test/ros/defaults.test DEPENDENCIES ${PROJECT_NAME}_node)
   # Reliability: a flood of commands, diagnostics, bad service requests, a soak run
   # (docs/reliability.md).
   add_executable(test_reliability EXCLUDE_FROM_ALL test/ros/test_reliability.cpp)

@@ -95,6 +95,6 @@ limits:
   max_position: 100000.0      # largest |position| [m]
   max_velocity: 1000.0        # largest |velocity| [m/s]
   max_body_rate: 1000.0       # largest |body rate| [rad/s]
-  max_wind: 100.0             # largest |wind| [m/s]
+  max_wind: 200.0             # largest |wind| [m/s]
   max_external_force: 10000.0 # largest |external force| [N]
   max_external_torque: 1000.0 # largest |external torque| [N m]

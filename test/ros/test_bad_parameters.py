@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""A bad parameter file stops the node at start, with a message naming each bad key.
+"""A bad parameter stops the node at start, with a message naming each bad key; an
+absent one takes its default (test_defaults.py flies those).
 
 Runs the node as a subprocess (under the rostest master) once per bad
 configuration and checks its exit status and its output.
@@ -26,13 +27,15 @@ def node_binary():
     return found[0]
 
 
-def run_node(namespace, overrides):
-    """Loads config/default.yaml and then `overrides` (YAML text) into
-    /<namespace>/sim and runs the node there. Returns (exit status, output)."""
+def run_node(namespace, overrides, with_defaults=True):
+    """Loads config/default.yaml (unless not `with_defaults`) and then `overrides`
+    (YAML text) into /<namespace>/sim and runs the node there. Returns (exit status,
+    output)."""
     default = os.path.join(rospkg.RosPack().get_path(PACKAGE), "config", "default.yaml")
     target = "/%s/sim" % namespace
-    for params, _ in rosparam.load_file(default, default_namespace=target):
-        rosparam.upload_params(target, params)
+    if with_defaults:
+        for params, _ in rosparam.load_file(default, default_namespace=target):
+            rosparam.upload_params(target, params)
     with tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False) as f:
         f.write(overrides)
         path = f.name
@@ -79,6 +82,11 @@ SINGLE_BAD_VALUES = [
     ("gravity: .inf\n", "gravity"),
     ("imu_rate: .nan\n", "imu_rate"),
     ("ground: {enabled: true, height: -.inf}\n", "ground/height"),
+    # Whole numbers and plausibility limits.
+    ("seed: 1.5\n", "seed"),
+    ("output_queue_size: 0\n", "output_queue_size"),
+    ("limits: {max_wind: -1.0}\n", "limits/max_wind"),
+    ("wind: [300.0, 0.0, 0.0]\n", "wind"),
     # Unknown names.
     ("model: lagrange\n", "model"),
     ("integrator: rk45\n", "integrator"),
@@ -136,12 +144,27 @@ class BadParameters(unittest.TestCase):
                 for crash in ("Segmentation", "terminate called", "Aborted", "exception"):
                     self.assertNotIn(crash, output)
 
-    def test_missing_configuration(self):
-        # Nothing loaded at all: the node names the missing keys and exits.
-        result = subprocess.run([node_binary(), "__ns:=/empty", "__name:=sim"], stdout=subprocess.PIPE,
-                                stderr=subprocess.STDOUT, timeout=DEADLINE, universal_newlines=True)
-        self.assertNotEqual(result.returncode, 0)
-        self.assertIn("/empty/sim/mass: is missing", result.stdout)
+    def test_each_bad_value_alone_without_the_defaults_file(self):
+        # The same bad keys with nothing else set (every other key at its default):
+        # still exactly the one key named; an absent key is never a problem.
+        for i, (overrides, key) in enumerate(SINGLE_BAD_VALUES):
+            with self.subTest(overrides=overrides):
+                namespace = "alone%d" % i
+                status, output = run_node(namespace, overrides, with_defaults=False)
+                self.assertNotEqual(status, 0, output)
+                self.assertIn("/%s/sim/%s:" % (namespace, key), output)
+                self.assertEqual(output.count("invalid parameters (1)"), 1, output)
+                self.assertNotIn("missing", output)
+
+    def test_bad_values_among_few_keys_are_all_named(self):
+        # A user's own file with a few keys, some bad: every bad one named, nothing
+        # said about the absent ones.
+        status, output = run_node("few", "mass: -0.5\nimu_rate: fast\nodom_rate: 50.0\n", with_defaults=False)
+        self.assertNotEqual(status, 0, output)
+        self.assertIn("invalid parameters (2)", output)
+        self.assertIn("/few/sim/mass:", output)
+        self.assertIn("/few/sim/imu_rate:", output)
+        self.assertNotIn("/few/sim/odom_rate:", output)
 
     def test_good_configuration_runs(self):
         # The same mechanism with a valid file: the node keeps running (control case).

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Bad controller parameters stop quadcopter_sim_controller at start, with one error
-that names each bad key by its resolved name, and a non-zero exit status."""
+that names each bad key by its resolved name, and a non-zero exit status; absent ones
+take their defaults (the gains of config/controller.yaml, the vehicle of Table 1)."""
 import os
 import subprocess
 import sys
@@ -66,9 +67,31 @@ class ControllerBadParameters(unittest.TestCase):
         self.expect_rejected("c1", ["/c1/controller/position/kp_xy", "/c1/controller/position/kd_z",
                                     "/c1/controller/limits/max_tilt", "/c1/sim/mass", "/c1/sim/max_rotor_speed"])
 
-    def test_missing_vehicle_namespace_is_explained(self):
+    def expect_running(self, namespace):
+        """The controller keeps running; returns what it logged in its first seconds."""
+        # Line-buffered: rosconsole's stdout to a pipe would otherwise hold the INFO lines back.
+        process = subprocess.Popen([controller_binary(), "__ns:=/" + namespace, "__name:=controller"],
+                                   env=dict(os.environ, ROSCONSOLE_STDOUT_LINE_BUFFERED="1"), stdout=subprocess.PIPE,
+                                   stderr=subprocess.STDOUT, universal_newlines=True)
+        try:
+            with self.assertRaises(subprocess.TimeoutExpired):
+                process.wait(timeout=3.0)
+        finally:
+            process.terminate()
+            output, _ = process.communicate(timeout=DEADLINE)
+        return output
+
+    def test_missing_vehicle_namespace_is_table_1(self):
+        # The gains but no vehicle: the controller assumes Table 1 and says so.
         load("/c2/controller", share("config", "controller.yaml"))
-        self.expect_rejected("c2", ["/c2/sim/mass", "/c2/controller/vehicle_parameters"])
+        output = self.expect_running("c2")
+        self.assertIn("no vehicle parameters under /c2/sim", output)
+        self.assertIn("620.6 rad/s", output)
+
+    def test_only_some_keys_bad(self):
+        # Two keys set, one bad: only that one named.
+        load("/c5/controller", text="position: {kp_xy: -4.0, kd_xy: 4.0}\n")
+        self.expect_rejected("c5", ["/c5/controller/position/kp_xy"])
 
     def test_private_vehicle_parameters(self):
         # vehicle_parameters: ~vehicle reads the vehicle from the controller's namespace.
@@ -79,7 +102,10 @@ class ControllerBadParameters(unittest.TestCase):
             run("c3", timeout=3.0)  # valid: it keeps running
 
     def test_nothing_set(self):
-        self.expect_rejected("c4", ["/c4/controller/position/kp_xy", "/c4/sim/mass"])
+        # No parameter at all: default gains, Table 1, and one line saying so.
+        output = self.expect_running("c4")
+        self.assertRegex(output, r"parameters: every key \(\d+\) took its default; vehicle from /c4/sim: every key")
+        self.assertIn("620.6 rad/s", output)
 
 
 if __name__ == "__main__":

@@ -29,7 +29,7 @@ struct PlausibilityLimits
   double max_position = 1.0e5;         ///< |position| [m]
   double max_velocity = 1.0e3;         ///< |velocity| [m/s]
   double max_body_rate = 1.0e3;        ///< |body rate| [rad/s]
-  double max_wind = 100.0;             ///< |wind| [m/s]
+  double max_wind = 200.0;             ///< |wind| [m/s]
   double max_external_force = 1.0e4;   ///< |external force| [N]
   double max_external_torque = 1.0e3;  ///< |external torque| [N m]
 };
