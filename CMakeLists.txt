@@ -36,6 +36,7 @@ endif()
 
 find_package(catkin REQUIRED COMPONENTS
   diagnostic_updater
+  dynamic_reconfigure
   geometry_msgs
   message_generation
   nav_msgs
@@ -59,11 +60,13 @@ find_package(Boost REQUIRED COMPONENTS program_options)
 add_message_files(FILES RotorSpeeds.msg)
 add_service_files(FILES SetState.srv)
 generate_messages(DEPENDENCIES geometry_msgs std_msgs)
+# Run-time knobs; their defaults come from config/*.yaml (the parameter tables).
+generate_dynamic_reconfigure_options(cfg/SimulatorReconfigure.cfg cfg/ControllerReconfigure.cfg)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ${PROJECT_NAME}_core ${PROJECT_NAME}_offline ${PROJECT_NAME}_ros
-  CATKIN_DEPENDS diagnostic_updater geometry_msgs message_runtime nav_msgs nodelet roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2_ros visualization_msgs
+  CATKIN_DEPENDS diagnostic_updater dynamic_reconfigure geometry_msgs message_runtime nav_msgs nodelet roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2_ros visualization_msgs
   DEPENDS EIGEN3
 )
 
@@ -86,11 +89,13 @@ add_library(${PROJECT_NAME}_core
 add_library(${PROJECT_NAME}_ros
   src/ros/controller_config.cpp
   src/ros/controller_node.cpp
+  src/ros/controller_reconfigure.cpp
   src/ros/conversions.cpp
   src/ros/markers.cpp
   src/ros/parameter_table.cpp
   src/ros/simulator_config.cpp
   src/ros/simulator_node.cpp
+  src/ros/simulator_reconfigure.cpp
 )
 target_link_libraries(${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES})
 add_dependencies(${PROJECT_NAME}_ros ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})

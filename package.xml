@@ -19,6 +19,7 @@
   <build_depend>tf2_eigen</build_depend>
 
   <depend>diagnostic_updater</depend>
+  <depend>dynamic_reconfigure</depend>
   <depend>geometry_msgs</depend>
   <depend>nav_msgs</depend>
   <depend>nodelet</depend>

@@ -1,5 +1,6 @@
 #include "quadcopter_sim/ros/controller_config.h"
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <set>
@@ -52,8 +53,12 @@ ParameterTable makeControllerTable()
 {
   const ControllerGains defaults;
   std::vector<ParameterSpec> specs;
+  std::vector<std::string> reconfigure_names;  // written to the namespace by the dynamic_reconfigure server
   for (const GainKey& gain : kGainKeys)
   {
+    std::string name = gain.key;
+    std::replace(name.begin(), name.end(), '/', '_');
+    reconfigure_names.push_back(name);
     // The range of max_tilt is (0, pi/2); the vertical limit's upper bound (gravity)
     // depends on the vehicle and is checked by ControllerGains::validate().
     const Range range = std::string(gain.key) == "limits/max_tilt" ? Range::open(0.0, 0.5 * M_PI) : Range::positive();
@@ -61,7 +66,7 @@ ParameterTable makeControllerTable()
   }
   specs.push_back(stringParameter("vehicle_parameters", ControllerConfig().vehicle_parameters, {},
                                   "namespace of the vehicle parameters (relative, /absolute or ~private)"));
-  return ParameterTable(std::move(specs));
+  return ParameterTable(std::move(specs), reconfigure_names);
 }
 
 ParameterTable makeVehicleTable()
@@ -84,6 +89,14 @@ const ParameterTable& controllerVehicleParameterTable()
 {
   static const ParameterTable table = makeVehicleTable();
   return table;
+}
+
+double* gainField(ControllerGains* gains, const std::string& key)
+{
+  for (const GainKey& gain : kGainKeys)
+    if (key == gain.key)
+      return &(gains->*gain.field);
+  return nullptr;
 }
 
 std::string vehicleParametersName(const XmlRpc::XmlRpcValue& private_tree)

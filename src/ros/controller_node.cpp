@@ -80,6 +80,14 @@ ControllerNode::ControllerNode(const ros::NodeHandle& nh, const ros::NodeHandle&
   command_pub_ = nh_.advertise<RotorSpeeds>("command/rotor_speeds", 10);
   odom_sub_ = nh_.subscribe("odom", 10, &ControllerNode::onOdometry, this, ros::TransportHints().tcpNoDelay());
   setpoint_sub_ = nh_.subscribe("setpoint", 10, &ControllerNode::onSetpoint, this);
+  // Gains and limits at run time (dynamic_reconfigure); served on the same callback
+  // queue as the odometry, so a change never lands in the middle of a control step.
+  reconfigure_ = std::make_unique<ControllerReconfigure>(private_nh_, config_.gains, config_.vehicle.gravity,
+                                                         [this](const ControllerGains& gains)
+                                                         {
+                                                           config_.gains = gains;
+                                                           controller_ = Controller(config_.vehicle, gains);
+                                                         });
 }
 
 void ControllerNode::onSetpoint(const geometry_msgs::PoseStamped::ConstPtr& message)

@@ -152,8 +152,10 @@ ParameterTable makeSimulatorTable()
                   "largest external torque norm"),
   };
   specs.insert(specs.end(), more.begin(), more.end());
-  // diagnostic_period is read by diagnostic_updater in the same namespace.
-  return ParameterTable(std::move(specs), { "diagnostic_period" });
+  // diagnostic_period is read by diagnostic_updater in the same namespace; the others
+  // are written there by the dynamic_reconfigure server (cfg/SimulatorReconfigure.cfg).
+  return ParameterTable(std::move(specs), { "diagnostic_period", "paused", "wind_x", "wind_y", "wind_z",
+                                            "noise_enabled", "markers_enabled" });
 }
 
 }  // namespace
@@ -200,7 +202,9 @@ std::vector<ConfigProblem> loadSimulatorConfig(const XmlRpc::XmlRpcValue& tree, 
   const bool have_physics = read.read("physics_rate", &c.physics_rate);
   auto output_rate = [&](const char* key, double* rate)
   {
-    if (read.read(key, rate) && have_physics && *rate > c.physics_rate)
+    // A rate that defaults to odom_rate is checked with odom_rate, not again.
+    const bool derived = !simulatorParameterTable().find(key)->default_from.empty() && !read.present(key);
+    if (read.read(key, rate) && !derived && have_physics && *rate > c.physics_rate)
       read.problem(key, "must not exceed physics_rate = " + show(c.physics_rate) + " Hz (got " + show(*rate) + ")");
   };
   output_rate("odom_rate", &c.odom_rate);

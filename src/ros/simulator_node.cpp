@@ -66,6 +66,8 @@ SimulatorNode::SimulatorNode(const ros::NodeHandle& nh, const ros::NodeHandle& p
   , paused_(config_.start_paused)
   , imu_model_(config_.imu_noise, config_.imu_rate, config_.seed)
   , odometry_model_(config_.odometry_noise, config_.seed)
+  , truth_imu_(ImuNoiseParameters(), config_.imu_rate, config_.seed)
+  , truth_odometry_(OdometryNoiseParameters(), config_.seed)
   , wind_(config_.wind)
 {
   if (!simulator_.setState(initial_state_))
@@ -101,6 +103,24 @@ SimulatorNode::SimulatorNode(const ros::NodeHandle& nh, const ros::NodeHandle& p
   // stands still while paused and can jump back with an external /clock.
   diagnostics_timer_ =
       nh_.createWallTimer(ros::WallDuration(0.5), [this](const ros::WallTimerEvent&) { diagnostics_->force_update(); });
+
+  // Run-time knobs (dynamic_reconfigure).
+  SimulatorKnobs knobs;
+  knobs.real_time_factor = config_.real_time_factor;
+  knobs.paused = config_.start_paused;
+  knobs.wind = config_.wind;
+  knobs.markers_enabled = config_.markers_enabled;
+  reconfigure_ = std::make_unique<SimulatorReconfigure>(
+      private_nh_, knobs, config_.limits.max_wind,
+      SimulatorReconfigure::Setters { [this](double factor) { return setRealTimeFactor(factor); },
+                                      [this](bool paused)
+                                      {
+                                        setPaused(paused);
+                                        return std::string();
+                                      },
+                                      [this](const Eigen::Vector3d& wind) { return setWind(wind); },
+                                      [this](bool enabled) { return setNoiseEnabled(enabled); },
+                                      [this](bool enabled) { return setMarkersEnabled(enabled); } });
 
   const char* pacing = pacing_ == Pacing::kLockstep        ? "lockstep"
                        : pacing_ == Pacing::kExternalClock ? "following /clock"
@@ -322,6 +342,49 @@ void SimulatorNode::onWind(const geometry_msgs::Vector3Stamped::ConstPtr& messag
   updateDisturbance();
 }
 
+std::string SimulatorNode::setWind(const Eigen::Vector3d& wind)
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  catchUpLocked();  // the steps before the change feel the old wind
+  wind_ = wind;
+  updateDisturbance();
+  return std::string();
+}
+
+std::string SimulatorNode::setRealTimeFactor(double factor)
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (pacing_ != Pacing::kWallClock)
+    return pacing_ == Pacing::kLockstep ? "the node runs in lockstep, paced by its commands"
+                                        : "the node follows an external /clock";
+  catchUpLocked();
+  config_.real_time_factor = factor;
+  if (schedule_active_)
+  {
+    // The new pace from the current step on.
+    step_period_ = config_.options.time_step / (factor > 0.0 ? factor : config_.lossless_real_time_factor);
+    schedule_anchor_ = Clock::now();
+    schedule_anchor_step_ = stats_.steps;
+  }
+  return std::string();
+}
+
+std::string SimulatorNode::setNoiseEnabled(bool enabled)
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  noise_enabled_ = enabled;
+  return std::string();
+}
+
+std::string SimulatorNode::setMarkersEnabled(bool enabled)
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (enabled && !markers_pub_)
+    markers_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("markers", 1);
+  config_.markers_enabled = enabled;
+  return std::string();
+}
+
 void SimulatorNode::onWrench(const geometry_msgs::WrenchStamped::ConstPtr& message)
 {
   const auto& f = message->wrench.force;
@@ -452,11 +515,21 @@ void SimulatorNode::collectOutputsLocked(std::uint64_t step, bool with_clock, Ou
   // The sensor models advance one sample per publication (their rates are the
   // output rates), in step order, so a seed gives the same samples in every mode.
   if (out.due.imu)
+  {
     out.imu = toImu(imu_model_.measure(out.state.body_rates, simulator_.specificForce(), out.state.orientation),
                     imu_model_, out.stamp, config_.base_frame);
+    if (!noise_enabled_)
+      out.imu = toImu(truth_imu_.measure(out.state.body_rates, simulator_.specificForce(), out.state.orientation),
+                      truth_imu_, out.stamp, config_.base_frame);
+  }
   if (out.odometry_sensor)
+  {
     out.noisy_odom = toOdometry(odometry_model_.measure(out.state), odometry_model_, out.stamp, config_.world_frame,
                                 config_.base_frame);
+    if (!noise_enabled_)
+      out.noisy_odom = toOdometry(truth_odometry_.measure(out.state), truth_odometry_, out.stamp, config_.world_frame,
+                                  config_.base_frame);
+  }
 }
 
 void SimulatorNode::publishOutputs(Outputs* outputs)
@@ -608,7 +681,12 @@ void SimulatorNode::runWallClock()
     }
     std::this_thread::sleep_until(deadline);
     const Clock::time_point woke = Clock::now();
-    const double behind = std::chrono::duration<double>(woke - deadline).count() / period;
+    double period_now = period;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      period_now = step_period_;  // setRealTimeFactor() may have changed it
+    }
+    const double behind = std::chrono::duration<double>(woke - deadline).count() / period_now;
     Outputs outputs;
     {
       std::lock_guard<std::mutex> lock(mutex_);

@@ -38,6 +38,10 @@ struct ControllerConfig
   std::vector<std::string> vehicle_defaulted;
 };
 
+/// The field of `gains` that a key of the controller's table sets (e.g.
+/// "position/kp_xy"), or nullptr for a key that is not a gain.
+double* gainField(ControllerGains* gains, const std::string& key);
+
 /// The value of `vehicle_parameters` in the private tree, or "sim" when it is
 /// absent or not a string (loadControllerConfig reports the latter).
 std::string vehicleParametersName(const XmlRpc::XmlRpcValue& private_tree);

@@ -4,6 +4,7 @@
 // the simulator node, so a nodelet could wrap the same class.
 #pragma once
 
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -14,6 +15,7 @@
 
 #include "quadcopter_sim/controller.h"
 #include "quadcopter_sim/ros/controller_config.h"
+#include "quadcopter_sim/ros/controller_reconfigure.h"
 #include "quadcopter_sim/state.h"
 
 namespace quadcopter_sim
@@ -61,6 +63,7 @@ class ControllerNode
   ros::Subscriber odom_sub_;
   ros::Subscriber setpoint_sub_;
   ros::Publisher command_pub_;
+  std::unique_ptr<ControllerReconfigure> reconfigure_;
 };
 
 }  // namespace ros_layer

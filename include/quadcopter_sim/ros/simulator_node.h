@@ -28,6 +28,7 @@
 #include "quadcopter_sim/imu_model.h"
 #include "quadcopter_sim/ros/lateness.h"
 #include "quadcopter_sim/ros/simulator_config.h"
+#include "quadcopter_sim/ros/simulator_reconfigure.h"
 #include "quadcopter_sim/ros/output_schedule.h"
 #include "quadcopter_sim/simulator.h"
 
@@ -71,6 +72,17 @@ class SimulatorNode
 
   const SimulatorConfig& config() const { return config_; }
   NodeStatistics statistics() const;
+
+  // Run-time knobs (dynamic_reconfigure, simulator_reconfigure.h). Each returns "" or
+  // the reason it refuses the value (nothing changed then).
+  /// Wall-clock pacing only; re-anchors the schedule at the current step.
+  std::string setRealTimeFactor(double factor);
+  /// World-frame wind [m/s], as the wind topic.
+  std::string setWind(const Eigen::Vector3d& wind);
+  /// false: the IMU and odometry_sensor publish the truth (the noise models keep
+  /// drawing, so turning noise back on continues their sequences).
+  std::string setNoiseEnabled(bool enabled);
+  std::string setMarkersEnabled(bool enabled);
 
  private:
   enum class Pacing
@@ -155,6 +167,9 @@ class SimulatorNode
   std::deque<Eigen::Vector4d> lockstep_commands_;
   ImuModel imu_model_;
   OdometryNoiseModel odometry_model_;
+  bool noise_enabled_ = true;
+  ImuModel truth_imu_;                  ///< noise-free: what the IMU publishes with noise off
+  OdometryNoiseModel truth_odometry_;   ///< noise-free
   Eigen::Vector3d wind_ = Eigen::Vector3d::Zero();
   struct ExternalWrench
   {
@@ -190,6 +205,7 @@ class SimulatorNode
   tf2_ros::TransformBroadcaster tf_broadcaster_;
   ros::ServiceServer pause_srv_, unpause_srv_, reset_srv_, set_state_srv_;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
+  std::unique_ptr<SimulatorReconfigure> reconfigure_;
   ros::WallTimer diagnostics_timer_;
 
   // For the achieved-rate figures of the diagnostics.
