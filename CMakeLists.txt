@@ -185,6 +185,7 @@ if(CATKIN_ENABLE_TESTING)
     test/ros/test_lateness.cpp
     test/ros/test_markers.cpp
     test/ros/test_parameter_table.cpp
+    test/ros/test_reconfigure.cpp
     test/ros/test_simulator_config.cpp
     test/ros/test_offline_units.cpp
   )
@@ -231,6 +232,7 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(tests test_lockstep_offline)
   add_rostest(test/ros/bad_parameters.test DEPENDENCIES ${PROJECT_NAME}_node)
   add_rostest(test/ros/defaults.test DEPENDENCIES ${PROJECT_NAME}_node)
+  add_rostest(test/ros/reconfigure.test DEPENDENCIES ${PROJECT_NAME}_node ${PROJECT_NAME}_controller)
   # Reliability: a flood of commands, diagnostics, bad service requests, a soak run
   # (docs/reliability.md).
   add_executable(test_reliability EXCLUDE_FROM_ALL test/ros/test_reliability.cpp)
