@@ -40,6 +40,7 @@ endif()
 find_package(catkin REQUIRED COMPONENTS
   diagnostic_msgs
   diagnostic_updater
+  dynamic_reconfigure
   geometry_msgs
   message_generation
   nav_msgs
@@ -67,6 +68,8 @@ find_package(Boost REQUIRED COMPONENTS program_options)
 add_message_files(FILES RotorSpeeds.msg)
 add_service_files(FILES SetState.srv)
 generate_messages(DEPENDENCIES geometry_msgs std_msgs)
+# Run-time knobs; their defaults come from config/*.yaml (the parameter tables).
+generate_dynamic_reconfigure_options(cfg/SimulatorReconfigure.cfg cfg/ControllerReconfigure.cfg)
 
 # Everything the installed headers and libraries need (include/quadcopter_sim/ros/*.h:
 # diagnostic_updater and its messages, the message packages, rosbag for bag_writer.h,
@@ -78,6 +81,7 @@ catkin_package(
   CATKIN_DEPENDS
     diagnostic_msgs
     diagnostic_updater
+    dynamic_reconfigure
     geometry_msgs
     message_runtime
     nav_msgs
@@ -116,10 +120,13 @@ add_library(${PROJECT_NAME}_core
 add_library(${PROJECT_NAME}_ros
   src/ros/controller_config.cpp
   src/ros/controller_node.cpp
+  src/ros/controller_reconfigure.cpp
   src/ros/conversions.cpp
   src/ros/markers.cpp
+  src/ros/parameter_table.cpp
   src/ros/simulator_config.cpp
   src/ros/simulator_node.cpp
+  src/ros/simulator_reconfigure.cpp
 )
 target_link_libraries(${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES})
 add_dependencies(${PROJECT_NAME}_ros ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
@@ -152,8 +159,12 @@ add_executable(${PROJECT_NAME}_offline_tool src/ros/offline_main.cpp)
 set_target_properties(${PROJECT_NAME}_offline_tool PROPERTIES OUTPUT_NAME ${PROJECT_NAME}_offline)
 target_link_libraries(${PROJECT_NAME}_offline_tool ${PROJECT_NAME}_offline ${catkin_LIBRARIES} ${Boost_LIBRARIES})
 
+# The README's parameter tables, written from the code's tables.
+add_executable(${PROJECT_NAME}_parameter_docs src/ros/parameter_docs_main.cpp)
+target_link_libraries(${PROJECT_NAME}_parameter_docs ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
+
 # ---------------------------------------------------------------------------
-install(TARGETS ${PROJECT_NAME}_controller ${PROJECT_NAME}_core ${PROJECT_NAME}_node ${PROJECT_NAME}_nodelets ${PROJECT_NAME}_offline ${PROJECT_NAME}_offline_tool ${PROJECT_NAME}_ros
+install(TARGETS ${PROJECT_NAME}_controller ${PROJECT_NAME}_parameter_docs ${PROJECT_NAME}_core ${PROJECT_NAME}_node ${PROJECT_NAME}_nodelets ${PROJECT_NAME}_offline ${PROJECT_NAME}_offline_tool ${PROJECT_NAME}_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
@@ -207,6 +218,8 @@ if(CATKIN_ENABLE_TESTING)
     test/ros/test_conversions.cpp
     test/ros/test_lateness.cpp
     test/ros/test_markers.cpp
+    test/ros/test_parameter_table.cpp
+    test/ros/test_reconfigure.cpp
     test/ros/test_simulator_config.cpp
     test/ros/test_offline_units.cpp
   )
@@ -250,6 +263,8 @@ if(CATKIN_ENABLE_TESTING)
     ${${PROJECT_NAME}_EXPORTED_TARGETS})
   add_dependencies(tests test_lockstep_offline)
   add_rostest(test/ros/bad_parameters.test DEPENDENCIES ${PROJECT_NAME}_node)
+  add_rostest(test/ros/defaults.test DEPENDENCIES ${PROJECT_NAME}_node)
+  add_rostest(test/ros/reconfigure.test DEPENDENCIES ${PROJECT_NAME}_node ${PROJECT_NAME}_controller)
   # Reliability: a flood of commands, diagnostics, bad service requests, a soak run
   # (docs/reliability.md).
   add_executable(test_reliability EXCLUDE_FROM_ALL test/ros/test_reliability.cpp)

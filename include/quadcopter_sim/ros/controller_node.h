@@ -4,6 +4,7 @@
 // the simulator node, so a nodelet could wrap the same class.
 #pragma once
 
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -14,6 +15,7 @@
 
 #include "quadcopter_sim/controller.h"
 #include "quadcopter_sim/ros/controller_config.h"
+#include "quadcopter_sim/ros/controller_reconfigure.h"
 #include "quadcopter_sim/state.h"
 
 namespace quadcopter_sim
@@ -21,12 +23,8 @@ namespace quadcopter_sim
 namespace ros_layer
 {
 /// Thrown by the constructor when the configuration is invalid; what() lists every
-/// bad key by its resolved name.
-class ControllerConfigError : public std::runtime_error
-{
- public:
-  using std::runtime_error::runtime_error;
-};
+/// bad key by its resolved name. The package's one parameter exception.
+using ControllerConfigError = ParameterError;
 
 /// The state carried by an odometry message of the conventions: pose in the world,
 /// twist in the body frame (the velocity is rotated into the world frame here).
@@ -65,6 +63,7 @@ class ControllerNode
   ros::Subscriber odom_sub_;
   ros::Subscriber setpoint_sub_;
   ros::Publisher command_pub_;
+  std::unique_ptr<ControllerReconfigure> reconfigure_;
 };
 
 }  // namespace ros_layer
