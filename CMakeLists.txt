@@ -56,7 +56,7 @@ find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(Boost REQUIRED COMPONENTS program_options)
 
-add_message_files(FILES RotorSpeeds.msg)
+add_message_files(FILES AttitudeTarget.msg RotorSpeeds.msg)
 add_service_files(FILES SetState.srv)
 generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 
@@ -74,6 +74,7 @@ include_directories(SYSTEM ${EIGEN3_INCLUDE_DIRS} ${catkin_INCLUDE_DIRS})
 # The ROS-free physics core: Eigen and the standard library only.
 add_library(${PROJECT_NAME}_core
   src/core/controller.cpp
+  src/core/flight_controller.cpp
   src/core/imu_model.cpp
   src/core/parameters.cpp
   src/core/rotation.cpp
@@ -162,6 +163,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_simulator.cpp
     test/core/test_euler_lagrange.cpp
     test/core/test_controller.cpp
+    test/core/test_flight_controller.cpp
     test/core/test_imu_model.cpp
   )
   target_link_libraries(test_core ${PROJECT_NAME}_core)
@@ -238,6 +240,10 @@ if(CATKIN_ENABLE_TESTING)
   # (Python tests; each has a time limit and wall-clock deadlines on every wait).
   foreach(scenario controller_takeoff controller_bad_parameters demo_mission plot_bag multi_vehicle)
     add_rostest(test/ros/${scenario}.test DEPENDENCIES ${PROJECT_NAME}_node ${PROJECT_NAME}_controller)
+  endforeach()
+  # Each command level of the controller, and arming (test/ros/test_levels.py).
+  foreach(scenario velocity attitude body_rates rotor_speeds arming)
+    add_rostest(test/ros/levels_${scenario}.test DEPENDENCIES ${PROJECT_NAME}_node ${PROJECT_NAME}_controller)
   endforeach()
   # The nodelet build flies the same take-off.
   add_rostest(test/ros/nodelet_takeoff.test DEPENDENCIES ${PROJECT_NAME}_nodelets)

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """The demo mission for the reference controller: take off to 1 m, hold, move 2 m
-forward, turn 90 degrees, land.
+forward, turn 90 degrees, land, and wait until the controller has disarmed by
+itself (rotors stopped; it disarms once landed: thrust below the weight, at rest).
 
 Publishes geometry_msgs/PoseStamped setpoints on `setpoint` (in the odometry's world
 frame) and watches `odom`. Each phase waits until the vehicle has arrived (position,
@@ -16,7 +17,9 @@ Private parameters (all optional):
   ~turn            pi/2  [rad]  heading change after the move (positive = left)
   ~hold            3.0   [s]    time to hold each setpoint after arriving (the hold error
                                reported is the worst in the second half of the holds)
-  ~land_below      0.1   [m]    the landing setpoint lies this far below the start, pressing onto the ground
+  ~land_below      0.2   [m]    the landing setpoint lies this far below the start, pressing onto the ground
+                               (with less than the controller's landed_thrust_ratio of the weight)
+  ~disarm_timeout  10.0  [s]    simulated time allowed after landing for the controller to disarm
   ~position_tolerance 0.05 [m]  arrival: distance to the setpoint
   ~speed_tolerance 0.1   [m/s]  arrival: speed
   ~yaw_tolerance   0.035 [rad]  arrival: heading error (2 degrees)
@@ -32,6 +35,7 @@ import time
 import rospy
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
+from quadcopter_sim.msg import RotorSpeeds
 
 
 def yaw_of(q):
@@ -44,16 +48,27 @@ def wrap(angle):
 
 
 class Vehicle:
-    """The latest odometry, in world coordinates: position, speed, yaw, stamp."""
+    """The latest odometry, in world coordinates: position, speed, yaw, stamp; and the
+    latest rotor-speed command of the controller."""
 
     def __init__(self):
         self.lock = threading.Lock()
         self.odom = None
+        self.command = None
         rospy.Subscriber("odom", Odometry, self.on_odom, queue_size=10)
+        rospy.Subscriber("command/rotor_speeds", RotorSpeeds, self.on_command, queue_size=10)
 
     def on_odom(self, message):
         with self.lock:
             self.odom = message
+
+    def on_command(self, message):
+        with self.lock:
+            self.command = message
+
+    def latest_command(self):
+        with self.lock:
+            return self.command
 
     def latest(self):
         with self.lock:
@@ -70,7 +85,8 @@ class Mission:
         self.forward = rospy.get_param("~forward", 2.0)
         self.turn = rospy.get_param("~turn", 0.5 * math.pi)
         self.hold = rospy.get_param("~hold", 3.0)
-        self.land_below = rospy.get_param("~land_below", 0.1)
+        self.land_below = rospy.get_param("~land_below", 0.2)
+        self.disarm_timeout = rospy.get_param("~disarm_timeout", 10.0)
         self.position_tolerance = rospy.get_param("~position_tolerance", 0.05)
         self.speed_tolerance = rospy.get_param("~speed_tolerance", 0.1)
         self.yaw_tolerance = rospy.get_param("~yaw_tolerance", 0.035)
@@ -139,6 +155,22 @@ class Mission:
             time.sleep(0.02)  # 50 Hz of setpoints
         raise MissionFailed("shut down during %s" % name)
 
+    def wait_disarmed(self, since):
+        """Waits (without sending setpoints) until the controller commands zero rotor
+        speeds: it has disarmed by itself after the landing."""
+        while not rospy.is_shutdown():
+            command = self.vehicle.latest_command()
+            if command is not None and command.header.stamp > since and not any(command.angular_velocities):
+                rospy.loginfo("mission: disarmed, rotors stopped after %.2f s on the ground",
+                              (command.header.stamp - since).to_sec())
+                return
+            if (self.vehicle.latest().header.stamp - since).to_sec() > self.disarm_timeout:
+                raise MissionFailed("landed, but the controller did not disarm within %.0f s" % self.disarm_timeout)
+            if time.monotonic() > self.wall_deadline:
+                raise MissionFailed("disarm: wall-clock deadline passed")
+            time.sleep(0.02)
+        raise MissionFailed("shut down while waiting for the disarm")
+
     def run(self):
         first = self.wait_for_odometry()
         self.frame = first.header.frame_id
@@ -175,13 +207,15 @@ class Mission:
                     math.sqrt(v.x * v.x + v.y * v.y + v.z * v.z) < 0.01)
 
         final = self.fly("land", landing, landed, 1.0)
+        self.wait_disarmed(final.header.stamp)
         p = final.pose.pose.position
         final_error = math.sqrt((p.x - xf) ** 2 + (p.y - yf) ** 2 + (p.z - z0) ** 2)
         heading_error = wrap(yaw_of(final.pose.pose.orientation) - yaw1)
         travelled = math.hypot(p.x - x0, p.y - y0)
         duration = (final.header.stamp - start_time).to_sec()
         line = ("mission: completed in %.1f s of simulated time; held within %.2f mm at altitude; landed %.3f m "
-                "from the start at heading %+.1f deg; final position error %.3f mm, heading error %.2f deg" %
+                "from the start at heading %+.1f deg; final position error %.3f mm, heading error %.2f deg; disarmed, "
+                "rotors stopped" %
                 (duration, 1e3 * self.worst_hold_error, travelled, math.degrees(yaw_of(final.pose.pose.orientation)),
                  1e3 * final_error, abs(math.degrees(heading_error))))
         return line, final_error

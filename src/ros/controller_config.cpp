@@ -60,6 +60,44 @@ const GainKey kGainKeys[] = {
   { "limits/max_vertical_acceleration", "m/s^2", &ControllerGains::max_vertical_acceleration },
 };
 
+/// Reads the number at `key` into `out` when it is there (the default stays otherwise).
+void readOptionalNumber(const XmlRpcValue& tree, const std::string& ns, const std::string& key, const char* unit,
+                        double* out, std::vector<ConfigProblem>* problems)
+{
+  const XmlRpcValue* value = find(tree, key);
+  if (value != nullptr && !parameterToNumber(*value, out))
+    problems->push_back({ withSlash(ns) + key, std::string("must be a number [") + unit + "]" });
+}
+
+/// Optional gains and limits (absent = the defaults of ControllerGains).
+const GainKey kOptionalGainKeys[] = {
+  { "limits/max_horizontal_speed", "m/s", &ControllerGains::max_horizontal_speed },
+  { "limits/max_vertical_speed", "m/s", &ControllerGains::max_vertical_speed },
+  { "limits/max_roll_pitch_rate", "rad/s", &ControllerGains::max_roll_pitch_rate },
+  { "limits/max_yaw_rate", "rad/s", &ControllerGains::max_yaw_rate },
+};
+
+struct FlightKey
+{
+  const char* key;
+  const char* unit;
+  double FlightControllerOptions::*field;
+};
+
+/// Timeouts and landing, optional (absent = the defaults of FlightControllerOptions).
+const FlightKey kFlightKeys[] = {
+  { "timeouts/position", "s", &FlightControllerOptions::position_timeout },
+  { "timeouts/velocity", "s", &FlightControllerOptions::velocity_timeout },
+  { "timeouts/attitude", "s", &FlightControllerOptions::attitude_timeout },
+  { "timeouts/body_rates", "s", &FlightControllerOptions::body_rate_timeout },
+  { "timeouts/rotor_speeds", "s", &FlightControllerOptions::rotor_speed_timeout },
+  { "timeouts/hold", "s", &FlightControllerOptions::hold_timeout },
+  { "landing/speed", "m/s", &FlightControllerOptions::landing_speed },
+  { "landing/landed_thrust_ratio", "1", &FlightControllerOptions::landed_thrust_ratio },
+  { "landing/landed_speed", "m/s", &FlightControllerOptions::landed_speed },
+  { "landing/landed_time", "s", &FlightControllerOptions::landed_time },
+};
+
 /// The vehicle keys the controller uses (the same keys as the simulator's).
 const char* const kVehicleKeys[] = {
   "gravity",    "mass",       "arm_length", "thrust_coefficient", "torque_coefficient",
@@ -101,6 +139,28 @@ std::vector<ConfigProblem> loadControllerConfig(const XmlRpc::XmlRpcValue& priva
   for (const GainKey& gain : kGainKeys)
     readNumber(private_tree, private_ns, gain.key, gain.unit, "config/controller.yaml", &(c.gains.*gain.field),
                &problems);
+  for (const GainKey& gain : kOptionalGainKeys)
+    readOptionalNumber(private_tree, private_ns, gain.key, gain.unit, &(c.gains.*gain.field), &problems);
+  for (const FlightKey& key : kFlightKeys)
+    readOptionalNumber(private_tree, private_ns, key.key, key.unit, &(c.flight.*key.field), &problems);
+  if (const XmlRpcValue* arm = find(private_tree, "arm_on_first_setpoint"))
+  {
+    if (arm->getType() == XmlRpcValue::TypeBoolean)
+      c.flight.arm_on_first_setpoint = static_cast<bool>(XmlRpcValue(*arm));
+    else
+      problems.push_back({ withSlash(private_ns) + "arm_on_first_setpoint", "must be true or false" });
+  }
+  if (const XmlRpcValue* frame = find(private_tree, "cmd_vel_frame"))
+  {
+    const std::string text =
+        frame->getType() == XmlRpcValue::TypeString ? static_cast<std::string>(XmlRpcValue(*frame)) : "";
+    if (text == "body")
+      c.cmd_vel_frame = VelocityFrame::kBody;
+    else if (text == "world")
+      c.cmd_vel_frame = VelocityFrame::kWorld;
+    else
+      problems.push_back({ withSlash(private_ns) + "cmd_vel_frame", "must be \"body\" or \"world\"" });
+  }
   const XmlRpcValue* name = find(private_tree, "vehicle_parameters");
   if (name != nullptr && name->getType() != XmlRpcValue::TypeString)
     problems.push_back({ withSlash(private_ns) + "vehicle_parameters", "must be a string (a namespace)" });
@@ -122,7 +182,18 @@ std::vector<ConfigProblem> loadControllerConfig(const XmlRpc::XmlRpcValue& priva
   readNumber(vehicle_tree, vehicle_ns, "inertia/zz", "kg m^2", "config/default.yaml", &v.inertia.z(), &problems);
   readNumber(vehicle_tree, vehicle_ns, "max_rotor_speed", "rad/s", "config/default.yaml", &v.max_rotor_speed,
              &problems);
-  if (problems.size() - before_vehicle == sizeof(kVehicleKeys) / sizeof(kVehicleKeys[0]))
+  const bool vehicle_empty = problems.size() - before_vehicle == sizeof(kVehicleKeys) / sizeof(kVehicleKeys[0]);
+  // Optional: the drag the velocity loop cancels and I_r of the gyroscopic term that
+  // the rate loop cancels; absent = not compensated.
+  v.linear_drag.setZero();
+  readOptionalNumber(vehicle_tree, vehicle_ns, "linear_drag/x", "kg/s", &v.linear_drag.x(), &problems);
+  readOptionalNumber(vehicle_tree, vehicle_ns, "linear_drag/y", "kg/s", &v.linear_drag.y(), &problems);
+  readOptionalNumber(vehicle_tree, vehicle_ns, "linear_drag/z", "kg/s", &v.linear_drag.z(), &problems);
+  v.rotor_inertia = 0.0;
+  readOptionalNumber(vehicle_tree, vehicle_ns, "rotor_inertia", "kg m^2", &v.rotor_inertia, &problems);
+  v.gyro_rotor_inertia = v.rotor_inertia;
+  readOptionalNumber(vehicle_tree, vehicle_ns, "gyro_rotor_inertia", "kg m^2", &v.gyro_rotor_inertia, &problems);
+  if (vehicle_empty)
   {
     // Nothing at all there: say where the controller looked and how to change it.
     problems.push_back({ withSlash(private_ns) + "vehicle_parameters",
@@ -136,14 +207,18 @@ std::vector<ConfigProblem> loadControllerConfig(const XmlRpc::XmlRpcValue& priva
   std::set<std::string> reported;
   for (const ConfigProblem& problem : problems)
     reported.insert(problem.key);
-  const std::set<std::string> vehicle_keys(std::begin(kVehicleKeys), std::end(kVehicleKeys));
+  std::set<std::string> vehicle_keys(std::begin(kVehicleKeys), std::end(kVehicleKeys));
+  vehicle_keys.insert({ "linear_drag/x", "linear_drag/y", "linear_drag/z", "rotor_inertia", "gyro_rotor_inertia" });
   for (const ParameterProblem& problem : v.validate())
   {
     const std::string key = withSlash(vehicle_ns) + problem.field;
     if (vehicle_keys.count(problem.field) != 0 && reported.count(key) == 0)
       problems.push_back({ key, problem.reason });
   }
-  for (const ParameterProblem& problem : c.gains.validate(v.gravity))
+  std::vector<ParameterProblem> private_problems = c.gains.validate(v.gravity);
+  for (const ParameterProblem& problem : c.flight.validate())
+    private_problems.push_back(problem);
+  for (const ParameterProblem& problem : private_problems)
   {
     const std::string key = withSlash(private_ns) + problem.field;
     if (reported.count(key) == 0)
@@ -157,9 +232,13 @@ std::vector<ConfigProblem> loadControllerConfig(const XmlRpc::XmlRpcValue& priva
 
 std::vector<std::string> unknownControllerKeys(const XmlRpc::XmlRpcValue& private_tree, const std::string& private_ns)
 {
-  std::set<std::string> known = { "vehicle_parameters" };
+  std::set<std::string> known = { "vehicle_parameters", "arm_on_first_setpoint", "cmd_vel_frame" };
   for (const GainKey& gain : kGainKeys)
     known.insert(gain.key);
+  for (const GainKey& gain : kOptionalGainKeys)
+    known.insert(gain.key);
+  for (const FlightKey& key : kFlightKeys)
+    known.insert(key.key);
   // A private vehicle namespace ("~vehicle") lives in the private tree too.
   const std::string name = vehicleParametersName(private_tree);
   std::string private_vehicle;
@@ -178,7 +257,8 @@ std::vector<std::string> unknownControllerKeys(const XmlRpc::XmlRpcValue& privat
     const std::string& top = it->first;
     if (known.count(top) != 0 || top == private_vehicle)
       continue;
-    if (it->second.getType() == XmlRpcValue::TypeStruct && (top == "position" || top == "attitude" || top == "limits"))
+    if (it->second.getType() == XmlRpcValue::TypeStruct && (top == "position" || top == "attitude" || top == "limits" ||
+                                                          top == "timeouts" || top == "landing"))
     {
       for (auto sub = it->second.begin(); sub != it->second.end(); ++sub)
       {

@@ -72,6 +72,11 @@ class Vehicle:
         self.publisher.publish(message)
         return message.header.stamp
 
+    def stop(self):
+        """Stops publishing setpoints."""
+        with self.lock:
+            self.setpoint = None
+
     def wait_simulated(self, seconds, timeout):
         """Waits until odometry stamped `seconds` after the latest one arrives."""
         until = self.latest().header.stamp + rospy.Duration(seconds)

@@ -206,6 +206,118 @@ TEST(ControllerConversions, SetpointTakesPositionAndYaw)
   EXPECT_FALSE(setpointFromPose(pose, &sp));
 }
 
+TEST(ControllerConfig, TheLevelsArmingAndLandingKeysAreOptional)
+{
+  ControllerConfig config;
+  ASSERT_TRUE(loadControllerConfig(gains(), kPrivateNs, vehicle(), kVehicleNs, &config).empty());
+  EXPECT_TRUE(config.flight.arm_on_first_setpoint);
+  EXPECT_EQ(config.flight.velocity_timeout, FlightControllerOptions().velocity_timeout);
+  EXPECT_EQ(config.cmd_vel_frame, VelocityFrame::kBody);
+  EXPECT_EQ(config.vehicle.linear_drag, Eigen::Vector3d::Zero());  // absent: no drag cancelled
+  EXPECT_EQ(config.vehicle.gyro_rotor_inertia, 0.0);
+
+  XmlRpcValue g = gains();
+  g["arm_on_first_setpoint"] = false;
+  g["cmd_vel_frame"] = "world";
+  g["timeouts"]["velocity"] = 0.25;
+  g["landing"]["speed"] = 1;
+  g["limits"]["max_yaw_rate"] = 2.0;
+  XmlRpcValue v = vehicle();
+  v["linear_drag"]["x"] = 0.25;
+  v["rotor_inertia"] = 3e-5;
+  ASSERT_TRUE(loadControllerConfig(g, kPrivateNs, v, kVehicleNs, &config).empty());
+  EXPECT_FALSE(config.flight.arm_on_first_setpoint);
+  EXPECT_EQ(config.cmd_vel_frame, VelocityFrame::kWorld);
+  EXPECT_EQ(config.flight.velocity_timeout, 0.25);
+  EXPECT_EQ(config.flight.landing_speed, 1.0);
+  EXPECT_EQ(config.gains.max_yaw_rate, 2.0);
+  EXPECT_EQ(config.vehicle.linear_drag.x(), 0.25);
+  EXPECT_EQ(config.vehicle.gyro_rotor_inertia, 3e-5);  // unset: rotor_inertia, as in the simulator
+  EXPECT_TRUE(unknownControllerKeys(g, kPrivateNs).empty());
+
+  g["arm_on_first_setpoint"] = "yes";
+  g["cmd_vel_frame"] = "map";
+  g["timeouts"]["velocity"] = -1.0;
+  g["landing"]["landed_thrust_ratio"] = "low";
+  const auto problems = loadControllerConfig(g, kPrivateNs, v, kVehicleNs, &config);
+  EXPECT_TRUE(has(problems, "/uav/controller/arm_on_first_setpoint")) << keys(problems);
+  EXPECT_TRUE(has(problems, "/uav/controller/cmd_vel_frame")) << keys(problems);
+  EXPECT_TRUE(has(problems, "/uav/controller/timeouts/velocity")) << keys(problems);
+  EXPECT_TRUE(has(problems, "/uav/controller/landing/landed_thrust_ratio")) << keys(problems);
+  EXPECT_EQ(problems.size(), 4u) << keys(problems);
+  g = gains();
+  g["timeouts"]["velocty"] = 1.0;
+  const auto unknown = unknownControllerKeys(g, kPrivateNs);
+  ASSERT_EQ(unknown.size(), 1u);
+  EXPECT_EQ(unknown[0], "/uav/controller/timeouts/velocty");
+}
+
+TEST(ControllerConversions, AttitudeTargetMessages)
+{
+  using Msg = quadcopter_sim::AttitudeTarget;
+  const double max_thrust = 10.0;
+  Msg m;
+  const Eigen::Quaterniond q = quaternionFromEuler(Eigen::Vector3d(0.1, -0.2, 0.3));
+  m.orientation.w = q.w();
+  m.orientation.x = q.x();
+  m.orientation.y = q.y();
+  m.orientation.z = q.z();
+  m.body_rate.x = 0.5;
+  m.body_rate.z = -0.25;
+  m.thrust = 0.5f;  // normalised (the default)
+  m.type_mask = Msg::IGNORE_ROLL_RATE;
+  bool rates_only = true;
+  AttitudeSetpoint attitude;
+  RateSetpoint rates;
+  std::string reason;
+  ASSERT_TRUE(targetFromAttitudeMessage(m, max_thrust, &rates_only, &attitude, &rates, &reason)) << reason;
+  EXPECT_FALSE(rates_only);
+  EXPECT_NEAR(attitude.thrust, 5.0, 1e-12);
+  EXPECT_LT((attitude.orientation.coeffs() - q.coeffs()).norm(), 1e-12);
+  EXPECT_EQ(attitude.body_rates, Eigen::Vector3d(0.0, 0.0, -0.25));  // roll rate ignored
+
+  m.type_mask = Msg::IGNORE_ATTITUDE | Msg::IGNORE_YAW_RATE;
+  m.thrust_mode = Msg::THRUST_ABSOLUTE;
+  m.thrust = 4.5f;
+  m.orientation.w = std::nan("");  // ignored: not checked
+  ASSERT_TRUE(targetFromAttitudeMessage(m, max_thrust, &rates_only, &attitude, &rates, &reason)) << reason;
+  EXPECT_TRUE(rates_only);
+  EXPECT_NEAR(rates.thrust, 4.5, 1e-12);
+  EXPECT_EQ(rates.body_rates, Eigen::Vector3d(0.5, 0.0, 0.0));
+
+  m.type_mask = Msg::IGNORE_THRUST;
+  EXPECT_FALSE(targetFromAttitudeMessage(m, max_thrust, &rates_only, &attitude, &rates, &reason));
+  EXPECT_EQ(reason, "IGNORE_THRUST is not supported: the collective thrust is required");
+  m.type_mask = 0;
+  m.orientation.w = 1.0;
+  m.thrust_mode = 7;
+  EXPECT_FALSE(targetFromAttitudeMessage(m, max_thrust, &rates_only, &attitude, &rates, &reason));
+  EXPECT_EQ(reason, "unknown thrust_mode 7 (THRUST_NORMALISED = 0, THRUST_ABSOLUTE = 1)");
+  m.thrust_mode = Msg::THRUST_NORMALISED;
+  m.thrust = 1.5f;
+  EXPECT_FALSE(targetFromAttitudeMessage(m, max_thrust, &rates_only, &attitude, &rates, &reason));
+  EXPECT_EQ(reason, "normalised thrust 1.5 out of range [0, 1]");
+  m.thrust = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_FALSE(targetFromAttitudeMessage(m, max_thrust, &rates_only, &attitude, &rates, &reason));
+  EXPECT_EQ(reason, "non-finite orientation, body rate or thrust");
+}
+
+TEST(ControllerConversions, TwistToVelocityCommand)
+{
+  geometry_msgs::Twist t;
+  t.linear.x = 1.0;
+  t.linear.z = -0.5;
+  t.angular.x = 3.0;  // ignored
+  t.angular.z = 0.25;
+  VelocityCommand c;
+  ASSERT_TRUE(velocityFromTwist(t, VelocityFrame::kWorld, &c));
+  EXPECT_EQ(c.velocity, Eigen::Vector3d(1.0, 0.0, -0.5));
+  EXPECT_EQ(c.yaw_rate, 0.25);
+  EXPECT_EQ(c.frame, VelocityFrame::kWorld);
+  t.linear.y = std::nan("");
+  EXPECT_FALSE(velocityFromTwist(t, VelocityFrame::kBody, &c));
+}
+
 }  // namespace
 }  // namespace ros_layer
 }  // namespace quadcopter_sim

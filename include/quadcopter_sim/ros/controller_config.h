@@ -5,7 +5,9 @@
 //    and `vehicle_parameters`, the namespace of the vehicle parameters;
 //  - that vehicle namespace (by default `sim`, the simulator next to the controller):
 //    gravity, mass, arm_length, thrust_coefficient, torque_coefficient, inertia/*,
-//    max_rotor_speed, with the same keys and units as config/default.yaml.
+//    max_rotor_speed, with the same keys and units as config/default.yaml; optional
+//    there: linear_drag/x|y|z (cancelled by the velocity loop; absent = 0) and
+//    rotor_inertia / gyro_rotor_inertia (the gyroscopic term; absent = 0).
 #pragma once
 
 #include <string>
@@ -14,6 +16,7 @@
 #include <xmlrpcpp/XmlRpcValue.h>
 
 #include "quadcopter_sim/controller.h"
+#include "quadcopter_sim/flight_controller.h"
 #include "quadcopter_sim/parameters.h"
 #include "quadcopter_sim/ros/simulator_config.h"
 
@@ -25,6 +28,11 @@ namespace ros_layer
 struct ControllerConfig
 {
   ControllerGains gains;
+  /// Timeouts, arming and landing (optional keys timeouts/*, landing/*, arm_on_first_setpoint).
+  FlightControllerOptions flight;
+  /// The frame of `cmd_vel` (geometry_msgs/Twist has none): "body" (the heading
+  /// frame, the default) or "world". Optional key cmd_vel_frame.
+  VelocityFrame cmd_vel_frame = VelocityFrame::kBody;
   /// The vehicle as the controller believes it to be. Only the keys listed above are
   /// read; the other fields keep their defaults and are not used by the controller.
   Parameters vehicle;
