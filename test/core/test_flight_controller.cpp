@@ -392,7 +392,7 @@ TEST(FlightController, ATimedOutLevelHoldsWhereItTimedOutThenLandsAndDisarms)
   f.fc.setVelocity(0.0, v);  // once: times out after velocity_timeout
   double hold_at = -1, land_at = -1, disarmed_at = -1;
   Eigen::Vector3d held = Eigen::Vector3d::Zero();
-  double worst_hold = 0.0;
+  double worst_hold = 0.0, hold_drift = -1.0;
   f.run(15.0, [](double) {},
         [&](const Simulator& s, const FlightOutput& out)
         {
@@ -404,7 +404,10 @@ TEST(FlightController, ATimedOutLevelHoldsWhereItTimedOutThenLandsAndDisarms)
           if (hold_at >= 0 && land_at < 0 && s.time() > hold_at + 1.5)
             worst_hold = std::max(worst_hold, std::abs(s.state().position.z() - held.z()));
           if (land_at < 0 && out.level == CommandLevel::kLand)
+          {
             land_at = s.time();
+            hold_drift = (s.state().position - held).norm();  // back where it timed out
+          }
           if (disarmed_at < 0 && land_at >= 0 && !out.armed)
             disarmed_at = s.time();
         });
@@ -414,6 +417,8 @@ TEST(FlightController, ATimedOutLevelHoldsWhereItTimedOutThenLandsAndDisarms)
   EXPECT_NEAR(hold_at, options.velocity_timeout, 3.0 * kControlPeriod);
   EXPECT_NEAR(land_at - hold_at, options.hold_timeout, 3.0 * kControlPeriod);
   EXPECT_LT(worst_hold, 0.01);
+  EXPECT_GE(hold_drift, 0.0);
+  EXPECT_LT(hold_drift, 0.01);
   ASSERT_GT(disarmed_at, 0.0);
   // 1 m at landing_speed, then landed_time on the ground (and a little settling).
   EXPECT_LT(disarmed_at - land_at, 1.0 / options.landing_speed + options.landed_time + 1.0);

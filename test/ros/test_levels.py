@@ -142,6 +142,24 @@ class Levels(unittest.TestCase):
         self.assertLess(abs(mean - VELOCITY_STEP), VELOCITY_TOLERANCE * VELOCITY_STEP)
         self.assertLess(worst_z, 0.05)
         self.check_holds(t_last)
+        # cmd_vel_stamped in the world frame: sideways (world +y) whatever the heading.
+        stamped = rospy.Publisher(NS + "/cmd_vel_stamped", TwistStamped, queue_size=10)
+        self.assertTrue(wait_until(lambda: stamped.get_num_connections() > 0, 10.0))
+        world = self.vehicle.latest().header.frame_id
+
+        def make_stamped():
+            t = TwistStamped()
+            t.header.frame_id = world
+            t.twist.linear.y = 0.5 * VELOCITY_STEP
+            return t
+
+        t0 = self.stream(stamped, make_stamped, 3.0)
+        last = [m for m in self.after(t0) if (m.header.stamp - t0).to_sec() >= 2.0]
+        mean_x = sum(world_velocity(m)[0] for m in last) / len(last)
+        mean_y = sum(world_velocity(m)[1] for m in last) / len(last)
+        print("cmd_vel_stamped 0.5 m/s along world y: mean of the last second (%.3f, %.3f) m/s" % (mean_x, mean_y))
+        self.assertLess(abs(mean_y - 0.5 * VELOCITY_STEP), VELOCITY_TOLERANCE * VELOCITY_STEP)
+        self.assertLess(abs(mean_x), VELOCITY_TOLERANCE * VELOCITY_STEP)
 
     # -- attitude ---------------------------------------------------------------
     def scenario_attitude(self):
