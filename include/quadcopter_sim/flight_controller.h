@@ -7,7 +7,8 @@
 // turn at all: disarmed means zero rotor speed commands.
 //
 // ROS-free. Time is passed in [s] with every call (any monotonic time base, e.g. the
-// simulation time of the state); the class never reads a clock.
+// simulation time of the state); the class never reads a clock. When the time of an
+// update goes back (a simulation reset), the timeouts and the landed timer restart.
 //
 // Every input is answered with accepted / clamped / rejected and a reason, and
 // counted per level.

@@ -381,7 +381,17 @@ InputResult FlightController::disarm(double /*time*/)
 
 FlightOutput FlightController::update(double time, const State& state)
 {
-  const double dt = have_update_time_ ? std::max(0.0, time - last_update_time_) : 0.0;
+  if (have_update_time_ && time < last_update_time_)
+  {
+    // Time went back (the simulation was reset): the ages and durations measured so
+    // far mean nothing on the new time line, so they start again from now.
+    event("time went back from " + show(last_update_time_) + " s to " + show(time) + " s: timeouts restart");
+    last_input_time_ = time;
+    hold_since_ = time;
+    landed_since_ = -1.0;
+    last_update_time_ = time;
+  }
+  const double dt = have_update_time_ ? time - last_update_time_ : 0.0;
   have_update_time_ = true;
   last_update_time_ = time;
 

@@ -484,6 +484,21 @@ TEST(FlightController, VelocityInTheBodyFrameFollowsTheHeadingAndTheYawRateTurns
   EXPECT_NEAR(wrapAngle(yawOf(f.sim.state()) - yaw0), 2.0 * v.yaw_rate, 0.02);
 }
 
+TEST(FlightController, TimeGoingBackRestartsTheTimeouts)
+{
+  const Parameters p = airborne();
+  FlightController fc(p, ControllerGains());
+  State s;
+  s.position = Eigen::Vector3d(0, 0, 1);
+  VelocityCommand v;
+  fc.setVelocity(100.0, v);
+  EXPECT_EQ(fc.update(100.2, s).level, CommandLevel::kVelocity);
+  // A reset to t = 0: the input is 0 s old on the new time line, not -100 s.
+  EXPECT_EQ(fc.update(0.0, s).level, CommandLevel::kVelocity);
+  EXPECT_EQ(fc.update(0.4, s).level, CommandLevel::kVelocity);
+  EXPECT_EQ(fc.update(0.6, s).level, CommandLevel::kHold);  // and it times out as usual
+}
+
 TEST(FlightController, BadInputsAreRejectedWithAReasonAndCounted)
 {
   const Parameters p = airborne();
