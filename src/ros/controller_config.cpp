@@ -41,12 +41,54 @@ const GainKey kGainKeys[] = {
   { "limits/max_tilt", "rad", &ControllerGains::max_tilt, "largest commanded roll or pitch, and tilt of the thrust" },
   { "limits/max_vertical_acceleration", "m/s^2", &ControllerGains::max_vertical_acceleration,
     "limit of the desired vertical acceleration (either sign), below gravity" },
+  { "limits/max_horizontal_speed", "m/s", &ControllerGains::max_horizontal_speed,
+    "limit of the horizontal velocity setpoint (position loop, cmd_vel)" },
+  { "limits/max_vertical_speed", "m/s", &ControllerGains::max_vertical_speed,
+    "limit of the vertical velocity setpoint (either sign)" },
+  { "limits/max_roll_pitch_rate", "rad/s", &ControllerGains::max_roll_pitch_rate,
+    "limit of p and q of the body-rate setpoint" },
+  { "limits/max_yaw_rate", "rad/s", &ControllerGains::max_yaw_rate,
+    "limit of r of the body-rate setpoint and of the cmd_vel yaw rate" },
 };
 
-/// The vehicle keys the controller uses (the same keys as the simulator's).
+/// Timeouts and landing (FlightControllerOptions).
+struct FlightKey
+{
+  const char* key;
+  const char* unit;
+  double FlightControllerOptions::*field;
+  Range range;
+  const char* doc;
+};
+
+const FlightKey kFlightKeys[] = {
+  { "timeouts/position", "s", &FlightControllerOptions::position_timeout, Range::nonNegative(),
+    "setpoint (PoseStamped) timeout; 0 = a setpoint holds until the next" },
+  { "timeouts/velocity", "s", &FlightControllerOptions::velocity_timeout, Range::nonNegative(),
+    "cmd_vel, cmd_vel_stamped timeout; 0 = never" },
+  { "timeouts/attitude", "s", &FlightControllerOptions::attitude_timeout, Range::nonNegative(),
+    "attitude_target (attitude) timeout; 0 = never" },
+  { "timeouts/body_rates", "s", &FlightControllerOptions::body_rate_timeout, Range::nonNegative(),
+    "attitude_target (body rates) timeout; 0 = never" },
+  { "timeouts/rotor_speeds", "s", &FlightControllerOptions::rotor_speed_timeout, Range::nonNegative(),
+    "cmd_rotor_speeds timeout; 0 = never" },
+  { "timeouts/hold", "s", &FlightControllerOptions::hold_timeout, Range::nonNegative(),
+    "holding before landing; 0 = hold for ever" },
+  { "landing/speed", "m/s", &FlightControllerOptions::landing_speed, Range::positive(), "descent speed" },
+  { "landing/landed_thrust_ratio", "1", &FlightControllerOptions::landed_thrust_ratio, Range::open(0.0, 1.0),
+    "landed: commanded thrust below this fraction of m g" },
+  { "landing/landed_speed", "m/s", &FlightControllerOptions::landed_speed, Range::positive(),
+    "landed: speed below this" },
+  { "landing/landed_time", "s", &FlightControllerOptions::landed_time, Range::positive(),
+    "landed for this long before disarming by itself" },
+};
+
+/// The vehicle keys the controller uses (the same keys as the simulator's): the drag
+/// is cancelled by the velocity loop, I_r by the rate loop.
 const char* const kVehicleKeys[] = {
-  "gravity",    "mass",       "arm_length", "thrust_coefficient", "torque_coefficient",
-  "inertia/xx", "inertia/yy", "inertia/zz", "max_rotor_speed",
+  "gravity",       "mass",          "arm_length",    "thrust_coefficient", "torque_coefficient", "inertia/xx",
+  "inertia/yy",    "inertia/zz",    "max_rotor_speed", "linear_drag/x",    "linear_drag/y",      "linear_drag/z",
+  "rotor_inertia", "gyro_rotor_inertia",
 };
 
 ParameterTable makeControllerTable()
@@ -64,6 +106,13 @@ ParameterTable makeControllerTable()
     const Range range = std::string(gain.key) == "limits/max_tilt" ? Range::open(0.0, 0.5 * M_PI) : Range::positive();
     specs.push_back(realParameter(gain.key, gain.unit, defaults.*gain.field, range, gain.doc));
   }
+  const FlightControllerOptions flight;
+  for (const FlightKey& key : kFlightKeys)
+    specs.push_back(realParameter(key.key, key.unit, flight.*key.field, key.range, key.doc));
+  specs.push_back(booleanParameter("arm_on_first_setpoint", flight.arm_on_first_setpoint,
+                                   "the first message of any level after start arms; later arming is by ~arm"));
+  specs.push_back(stringParameter("cmd_vel_frame", "body", { "body", "world" },
+                                  "frame of cmd_vel: the heading frame (body) or world"));
   specs.push_back(stringParameter("vehicle_parameters", ControllerConfig().vehicle_parameters, {},
                                   "namespace of the vehicle parameters (relative, /absolute or ~private)"));
   return ParameterTable(std::move(specs), reconfigure_names);
@@ -132,6 +181,12 @@ std::vector<ConfigProblem> loadControllerConfig(const XmlRpc::XmlRpcValue& priva
   ParameterReader read(controllerParameterTable(), private_tree, private_ns, &problems);
   for (const GainKey& gain : kGainKeys)
     read.read(gain.key, &(c.gains.*gain.field));
+  for (const FlightKey& key : kFlightKeys)
+    read.read(key.key, &(c.flight.*key.field));
+  read.read("arm_on_first_setpoint", &c.flight.arm_on_first_setpoint);
+  std::string frame;
+  if (read.read("cmd_vel_frame", &frame))
+    c.cmd_vel_frame = frame == "world" ? VelocityFrame::kWorld : VelocityFrame::kBody;
   read.read("vehicle_parameters", &c.vehicle_parameters);
 
   // Vehicle namespace: the keys of config/default.yaml that the controller needs;
@@ -147,6 +202,12 @@ std::vector<ConfigProblem> loadControllerConfig(const XmlRpc::XmlRpcValue& priva
   vehicle.read("inertia/yy", &v.inertia.y());
   vehicle.read("inertia/zz", &v.inertia.z());
   vehicle.read("max_rotor_speed", &v.max_rotor_speed);
+  vehicle.read("linear_drag/x", &v.linear_drag.x());
+  vehicle.read("linear_drag/y", &v.linear_drag.y());
+  vehicle.read("linear_drag/z", &v.linear_drag.z());
+  vehicle.read("rotor_inertia", &v.rotor_inertia);
+  v.gyro_rotor_inertia = v.rotor_inertia;  // I_r defaults to I_M, as in the simulator
+  vehicle.read("gyro_rotor_inertia", &v.gyro_rotor_inertia);
 
   // The core's own checks, on the values that were read (fields named as the keys);
   // the other fields keep the defaults of Parameters and are not the controller's.
@@ -155,6 +216,8 @@ std::vector<ConfigProblem> loadControllerConfig(const XmlRpc::XmlRpcValue& priva
     if (vehicle_keys.count(problem.field) != 0)
       vehicle.problem(problem.field, problem.reason);
   for (const ParameterProblem& problem : c.gains.validate(v.gravity))
+    read.problem(problem.field, problem.reason);
+  for (const ParameterProblem& problem : c.flight.validate())
     read.problem(problem.field, problem.reason);
 
   c.defaulted = read.defaulted();

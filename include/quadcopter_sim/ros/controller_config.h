@@ -5,9 +5,11 @@
 //    and `vehicle_parameters`, the namespace of the vehicle parameters;
 //  - that vehicle namespace (by default `sim`, the simulator next to the controller):
 //    gravity, mass, arm_length, thrust_coefficient, torque_coefficient, inertia/*,
-//    max_rotor_speed, with the same keys and units as config/default.yaml.
+//    max_rotor_speed, linear_drag/x|y|z (cancelled by the velocity loop) and
+//    rotor_inertia / gyro_rotor_inertia (the gyroscopic term the rate loop cancels),
+//    with the same keys and units as config/default.yaml.
 // Absent keys take the defaults of the parameter tables (parameter_table.h): the gains
-// of config/controller.yaml and the vehicle of Table 1.
+// and options of config/controller.yaml and the vehicle of Table 1.
 #pragma once
 
 #include <string>
@@ -16,6 +18,7 @@
 #include <xmlrpcpp/XmlRpcValue.h>
 
 #include "quadcopter_sim/controller.h"
+#include "quadcopter_sim/flight_controller.h"
 #include "quadcopter_sim/parameters.h"
 #include "quadcopter_sim/ros/simulator_config.h"
 
@@ -27,6 +30,11 @@ namespace ros_layer
 struct ControllerConfig
 {
   ControllerGains gains;
+  /// Timeouts, arming and landing (optional keys timeouts/*, landing/*, arm_on_first_setpoint).
+  FlightControllerOptions flight;
+  /// The frame of `cmd_vel` (geometry_msgs/Twist has none): "body" (the heading
+  /// frame, the default) or "world". Optional key cmd_vel_frame.
+  VelocityFrame cmd_vel_frame = VelocityFrame::kBody;
   /// The vehicle as the controller believes it to be. Only the keys listed above are
   /// read; the other fields keep their defaults and are not used by the controller.
   Parameters vehicle;
