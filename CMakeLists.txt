@@ -65,7 +65,7 @@ find_library(yaml-cpp_LIBRARIES NAMES yaml-cpp REQUIRED)
 set(yaml-cpp_INCLUDE_DIRS ${YAML_CPP_INCLUDE_DIR})
 find_package(Boost REQUIRED COMPONENTS program_options)
 
-add_message_files(FILES RotorSpeeds.msg)
+add_message_files(FILES AttitudeTarget.msg RotorSpeeds.msg)
 add_service_files(FILES SetState.srv)
 generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 # Run-time knobs; their defaults come from config/*.yaml (the parameter tables).
@@ -105,6 +105,7 @@ include_directories(SYSTEM ${EIGEN3_INCLUDE_DIRS} ${catkin_INCLUDE_DIRS})
 # The ROS-free physics core: Eigen and the standard library only.
 add_library(${PROJECT_NAME}_core
   src/core/controller.cpp
+  src/core/flight_controller.cpp
   src/core/imu_model.cpp
   src/core/output_schedule.cpp
   src/core/parameters.cpp
@@ -203,6 +204,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_simulator.cpp
     test/core/test_euler_lagrange.cpp
     test/core/test_controller.cpp
+    test/core/test_flight_controller.cpp
     test/core/test_imu_model.cpp
     test/core/test_output_schedule.cpp
     test/core/test_vehicle.cpp
@@ -283,6 +285,10 @@ if(CATKIN_ENABLE_TESTING)
   # (Python tests; each has a time limit and wall-clock deadlines on every wait).
   foreach(scenario controller_takeoff controller_bad_parameters demo_mission plot_bag multi_vehicle)
     add_rostest(test/ros/${scenario}.test DEPENDENCIES ${PROJECT_NAME}_node ${PROJECT_NAME}_controller)
+  endforeach()
+  # Each command level of the controller, and arming (test/ros/test_levels.py).
+  foreach(scenario velocity attitude body_rates rotor_speeds arming)
+    add_rostest(test/ros/levels_${scenario}.test DEPENDENCIES ${PROJECT_NAME}_node ${PROJECT_NAME}_controller)
   endforeach()
   # The nodelet build flies the same take-off.
   add_rostest(test/ros/nodelet_takeoff.test DEPENDENCIES ${PROJECT_NAME}_nodelets)
