@@ -23,6 +23,7 @@
 #include <Eigen/Geometry>
 
 #include "quadcopter_sim/controller.h"
+#include "quadcopter_sim/input_result.h"
 #include "quadcopter_sim/parameters.h"
 #include "quadcopter_sim/state.h"
 
@@ -57,22 +58,6 @@ struct VelocityCommand
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  ///< [m/s] in `frame`
   double yaw_rate = 0.0;                               ///< d(psi)/dt [rad/s]
   VelocityFrame frame = VelocityFrame::kWorld;
-};
-
-/// What an input did.
-enum class InputStatus
-{
-  kAccepted,  ///< taken as given
-  kClamped,   ///< taken, limited (the reason says how)
-  kRejected   ///< refused; nothing changed except the counters
-};
-const char* toString(InputStatus status);
-
-struct InputResult
-{
-  InputStatus status = InputStatus::kAccepted;
-  std::string reason;  ///< empty when accepted as given
-  bool taken() const { return status != InputStatus::kRejected; }
 };
 
 /// Counts of the inputs of one level.

@@ -16,6 +16,7 @@
 #include <Eigen/Geometry>
 
 #include "quadcopter_sim/imu_model.h"
+#include "quadcopter_sim/input_result.h"
 #include "quadcopter_sim/output_schedule.h"
 #include "quadcopter_sim/parameters.h"
 #include "quadcopter_sim/simulator.h"
@@ -96,28 +97,9 @@ struct VehicleConfig
   std::vector<ParameterProblem> validate() const;
 };
 
-/// What a Vehicle did with an input.
-enum class InputStatus
-{
-  kAccepted,  ///< taken as given
-  kClamped,   ///< taken, limited to what the vehicle can do (rotor speeds above max)
-  kRejected   ///< refused; nothing changed except the rejection counter
-};
-/// "accepted", "clamped", "rejected".
-const char* toString(InputStatus status);
-
-/// The answer to an input, tf2-style: the reason says what was wrong, with the
-/// offending value and the bound or key it broke. Empty when accepted. A rejection's
-/// reason starts with "rejected: ", a clamp's with "clamped: ", so it can be shown to
-/// the sender as it is (the set_state service's message).
-struct InputResult
-{
-  InputStatus status = InputStatus::kAccepted;
-  std::string reason;
-
-  /// True unless rejected: the input took effect.
-  bool applied() const { return status != InputStatus::kRejected; }
-};
+// InputStatus and InputResult are in input_result.h. A Vehicle's reasons start with
+// "rejected: " or "clamped: ", so they can be shown to the sender as they are (the
+// set_state service's message).
 
 /// A set_state request, as quadcopter_sim/SetState carries it: the twist in the body
 /// frame, the quaternion as sent (checked for unit norm, then normalised).

@@ -62,20 +62,6 @@ const char* toString(CommandLevel level)
   return "unknown";
 }
 
-const char* toString(InputStatus status)
-{
-  switch (status)
-  {
-    case InputStatus::kAccepted:
-      return "accepted";
-    case InputStatus::kClamped:
-      return "clamped";
-    case InputStatus::kRejected:
-      return "rejected";
-  }
-  return "unknown";
-}
-
 double FlightControllerOptions::timeout(CommandLevel level) const
 {
   switch (level)

@@ -304,7 +304,7 @@ void ControllerNode::onRotorSpeeds(const quadcopter_sim::RotorSpeeds::ConstPtr& 
 bool ControllerNode::onArm(std_srvs::Trigger::Request& /*request*/, std_srvs::Trigger::Response& response)
 {
   const InputResult result = flight_.arm(odometry_time_);
-  response.success = result.taken();
+  response.success = result.applied();
   response.message = result.reason.empty() ? "armed" : result.reason;
   logEvents();
   return true;
@@ -313,7 +313,7 @@ bool ControllerNode::onArm(std_srvs::Trigger::Request& /*request*/, std_srvs::Tr
 bool ControllerNode::onDisarm(std_srvs::Trigger::Request& /*request*/, std_srvs::Trigger::Response& response)
 {
   const InputResult result = flight_.disarm(odometry_time_);
-  response.success = result.taken();
+  response.success = result.applied();
   response.message = result.reason.empty() ? "disarmed" : result.reason;
   logEvents();
   return true;
