@@ -134,7 +134,7 @@ add_executable(${PROJECT_NAME}_parameter_docs src/ros/parameter_docs_main.cpp)
 target_link_libraries(${PROJECT_NAME}_parameter_docs ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
 
 # ---------------------------------------------------------------------------
-install(TARGETS ${PROJECT_NAME}_controller ${PROJECT_NAME}_parameter_docs ${PROJECT_NAME}_core ${PROJECT_NAME}_node ${PROJECT_NAME}_nodelets ${PROJECT_NAME}_offline ${PROJECT_NAME}_offline_tool ${PROJECT_NAME}_ros
+install(TARGETS ${PROJECT_NAME}_controller ${PROJECT_NAME}_core ${PROJECT_NAME}_node ${PROJECT_NAME}_nodelets ${PROJECT_NAME}_offline ${PROJECT_NAME}_offline_tool ${PROJECT_NAME}_parameter_docs ${PROJECT_NAME}_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
