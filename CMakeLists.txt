@@ -84,10 +84,14 @@ add_library(${PROJECT_NAME}_core
 # ---------------------------------------------------------------------------
 # The ROS layer: parameter loading, message conversions, the node class.
 add_library(${PROJECT_NAME}_ros
+  src/ros/bag_sink.cpp
+  src/ros/bag_writer.cpp
   src/ros/controller_config.cpp
   src/ros/controller_node.cpp
   src/ros/conversions.cpp
   src/ros/markers.cpp
+  src/ros/named_log.cpp
+  src/ros/ros_publisher_sink.cpp
   src/ros/simulator_config.cpp
   src/ros/simulator_node.cpp
 )
@@ -111,7 +115,6 @@ target_link_libraries(${PROJECT_NAME}_nodelets ${PROJECT_NAME}_ros ${catkin_LIBR
 # Offline: commands from a bag or CSV in, outputs into a bag (the package's own bag
 # writer or rosbag::Bag); YAML parameter files.
 add_library(${PROJECT_NAME}_offline
-  src/ros/bag_writer.cpp
   src/ros/offline.cpp
   src/ros/yaml_parameters.cpp
 )
@@ -172,6 +175,7 @@ if(CATKIN_ENABLE_TESTING)
     test/ros/test_controller_config.cpp
     test/ros/test_bag_writer.cpp
     test/ros/test_conversions.cpp
+    test/ros/test_engine_units.cpp
     test/ros/test_lateness.cpp
     test/ros/test_markers.cpp
     test/ros/test_simulator_config.cpp

@@ -2,20 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
-#include <condition_variable>
-#include <exception>
 #include <fstream>
-#include <mutex>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 #include <utility>
 
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
-#include <tf2_msgs/TFMessage.h>
 
 #include "quadcopter_sim/RotorSpeeds.h"
+#include "quadcopter_sim/ros/bag_sink.h"
 #include "quadcopter_sim/ros/bag_writer.h"
 #include "quadcopter_sim/ros/conversions.h"
 #include "quadcopter_sim/ros/output_schedule.h"
@@ -100,204 +96,29 @@ std::vector<TimedCommand> readCommandsFromCsv(const std::string& path)
 
 namespace
 {
-/// The messages due after one physics step. The simulating thread fills them, the
-/// writing thread writes them; slots are reused, so that in the steady state no
-/// message is allocated.
-struct StepOutputs
+BagSinkOptions sinkOptions(const SimulatorConfig& config, const OfflineOptions& options)
 {
-  ros::Time record;
-  bool odom = false, imu = false, tf = false, rotor_speeds = false, odometry_sensor = false;
-  nav_msgs::Odometry odom_message;
-  sensor_msgs::Imu imu_message;
-  tf2_msgs::TFMessage tf_message;
-  RotorSpeeds rotor_speeds_message;
-  nav_msgs::Odometry odometry_sensor_message;
-};
-
-struct Topics
-{
-  std::string odom, imu, tf, rotor_speeds, odometry_sensor;
-};
-
-/// What rosbag::Bag::write takes to name a stream: its topic.
-using RosbagKeys = Topics;
-
-/// What BagWriter::write takes: a typed connection per stream.
-struct BagWriterKeys
-{
-  BagWriterKeys(BagWriter* bag, const Topics& topics)
-    : odom(bag->connection<nav_msgs::Odometry>(topics.odom))
-    , imu(bag->connection<sensor_msgs::Imu>(topics.imu))
-    , tf(bag->connection<tf2_msgs::TFMessage>(topics.tf))
-    , rotor_speeds(bag->connection<RotorSpeeds>(topics.rotor_speeds))
-    , odometry_sensor(bag->connection<nav_msgs::Odometry>(topics.odometry_sensor))
-  {
-  }
-  BagConnection<nav_msgs::Odometry> odom;
-  BagConnection<sensor_msgs::Imu> imu;
-  BagConnection<tf2_msgs::TFMessage> tf;
-  BagConnection<RotorSpeeds> rotor_speeds;
-  BagConnection<nav_msgs::Odometry> odometry_sensor;
-};
-
-/// Writes steps into the bag (rosbag::Bag with RosbagKeys or BagWriter with
-/// BagWriterKeys), in the order they were committed, either on the calling thread or
-/// on a writer thread fed through a bounded ring of batches (the simulation waits
-/// when the writer is kBatches batches behind), so that the simulation and the
-/// message building run alongside the writing.
-template <class Bag, class Keys>
-class StepWriter
-{
- public:
-  StepWriter(Bag* bag, Keys keys, bool thread) : bag_(bag), keys_(std::move(keys)), batches_(kBatches)
-  {
-    for (Batch& batch : batches_)
-      batch.steps.resize(kBatchSize);
-    if (thread)
-      thread_ = std::thread([this] { run(); });
-  }
-
-  StepWriter(const StepWriter&) = delete;
-  StepWriter& operator=(const StepWriter&) = delete;
-
-  /// Stops the writer without rethrowing its error (after an exception elsewhere).
-  ~StepWriter()
-  {
-    if (thread_.joinable())
-    {
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        done_ = true;
-      }
-      ready_.notify_one();
-      thread_.join();
-    }
-  }
-
-  /// The slot for the next step with outputs; valid until commit().
-  StepOutputs& next() { return batches_[filled_ % kBatches].steps[used_]; }
-
-  void commit()
-  {
-    if (++used_ == kBatchSize)
-      handOver();
-  }
-
-  /// Writes everything committed; rethrows an error of the writer.
-  void finish()
-  {
-    if (used_ > 0)
-      handOver();
-    if (thread_.joinable())
-    {
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        done_ = true;
-      }
-      ready_.notify_one();
-      thread_.join();
-    }
-    if (error_)
-      std::rethrow_exception(error_);
-  }
-
- private:
-  static constexpr std::size_t kBatchSize = 64, kBatches = 8;
-
-  struct Batch
-  {
-    std::vector<StepOutputs> steps;
-    std::size_t size = 0;
-  };
-
-  void writeBatch(const Batch& batch)
-  {
-    for (std::size_t i = 0; i < batch.size; ++i)
-    {
-      const StepOutputs& o = batch.steps[i];
-      if (o.odom)
-        bag_->write(keys_.odom, o.record, o.odom_message);
-      if (o.imu)
-        bag_->write(keys_.imu, o.record, o.imu_message);
-      if (o.tf)
-        bag_->write(keys_.tf, o.record, o.tf_message);
-      if (o.rotor_speeds)
-        bag_->write(keys_.rotor_speeds, o.record, o.rotor_speeds_message);
-      if (o.odometry_sensor)
-        bag_->write(keys_.odometry_sensor, o.record, o.odometry_sensor_message);
-    }
-  }
-
-  /// The current batch is complete: write it (no thread) or pass it to the writer
-  /// and wait, if need be, until the next one is free.
-  void handOver()
-  {
-    batches_[filled_ % kBatches].size = used_;
-    used_ = 0;
-    if (!thread_.joinable())
-    {
-      writeBatch(batches_[filled_ % kBatches]);
-      return;
-    }
-    {
-      std::unique_lock<std::mutex> lock(mutex_);
-      ++filled_;
-      ready_.notify_one();
-      free_.wait(lock, [this] { return filled_ - written_ < kBatches || error_; });
-      if (error_)
-        std::rethrow_exception(error_);
-    }
-  }
-
-  void run()
-  {
-    std::unique_lock<std::mutex> lock(mutex_);
-    while (true)
-    {
-      ready_.wait(lock, [this] { return written_ < filled_ || done_; });
-      if (written_ == filled_)
-        return;  // done and everything written
-      const Batch& batch = batches_[written_ % kBatches];
-      lock.unlock();
-      try
-      {
-        writeBatch(batch);
-      }
-      catch (...)
-      {
-        lock.lock();
-        error_ = std::current_exception();
-        free_.notify_one();
-        return;
-      }
-      lock.lock();
-      ++written_;
-      free_.notify_one();
-    }
-  }
-
-  Bag* bag_;
-  const Keys keys_;
-  std::vector<Batch> batches_;
-  std::size_t used_ = 0;       // slots of the current batch filled (the simulating thread's own)
-  std::uint64_t filled_ = 0;   // batches handed over; the current batch is filled_ % kBatches
-  std::uint64_t written_ = 0;  // batches written; the writer's batch is written_ % kBatches
-  std::mutex mutex_;           // guards filled_, written_, done_, error_ while the thread runs
-  std::condition_variable ready_, free_;
-  bool done_ = false;
-  std::exception_ptr error_;
-  std::thread thread_;
-};
-
-Topics topicsOf(const OfflineOptions& options)
-{
-  const std::string prefix = options.ns.empty() ? "/" : "/" + options.ns + "/";
-  return { prefix + "odom", prefix + "imu", "/tf", prefix + "rotor_speeds", prefix + "odometry_sensor/odom" };
+  BagSinkOptions sink;
+  sink.vehicles = { VehicleBagTopics::under(options.ns.empty() ? "" : "/" + options.ns) };
+  sink.streams.markers = false;
+  sink.writer_thread = options.writer_thread;
+  (void)config;
+  return sink;
 }
 
-template <class Bag, class Keys>
+std::vector<VehicleDescription> descriptions(const SimulatorConfig& config, const OfflineOptions& options)
+{
+  VehicleDescription d;
+  d.ns = options.ns.empty() ? "" : "/" + options.ns;
+  d.world_frame = config.world_frame;
+  d.base_frame = config.base_frame;
+  d.marker_ns = d.ns;
+  d.params = config.params;
+  return { d };
+}
+
 OfflineSummary simulate(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
-                        const OfflineOptions& options, Bag* bag, Keys keys)
+                        const OfflineOptions& options, BagSink* sink)
 {
   Simulator sim(config.params, config.options);
   const State initial = initialState(config);
@@ -311,8 +132,9 @@ OfflineSummary simulate(const SimulatorConfig& config, const std::vector<TimedCo
   ImuModel imu_model(config.imu_noise, config.imu_rate, config.seed);
   OdometryNoiseModel odometry_model(config.odometry_noise, config.seed);
 
-  StepWriter<Bag, Keys> writer(bag, std::move(keys), options.writer_thread);
   OfflineSummary summary;
+  StepOutput out;
+  out.vehicles.resize(1);
   auto write = [&](std::uint64_t step)
   {
     const DueOutputs due = dueOutputs(config, step);
@@ -320,34 +142,23 @@ OfflineSummary simulate(const SimulatorConfig& config, const std::vector<TimedCo
         config.odometry_sensor_enabled && isDue(step, config.odometry_sensor_rate, config.physics_rate);
     if (!due.any() && !odometry_sensor)
       return;
-    const ros::Time stamp = stampAt(options.origin, sim.time());
-    const State& s = sim.state();
-    StepOutputs& out = writer.next();
-    // A bag cannot hold a record time of 0; the messages keep their stamps.
-    out.record = std::max(stamp, ros::TIME_MIN);
-    out.odom = due.odom;
-    out.imu = due.imu;
-    out.tf = due.tf;
-    out.rotor_speeds = due.rotor_speeds;
-    out.odometry_sensor = odometry_sensor;
-    if (due.odom)
-      out.odom_message = toOdometry(s, stamp, config.world_frame, config.base_frame);
+    VehicleOutput& v = out.vehicles[0];
+    out.step = step;
+    out.time = sim.time();
+    out.stamp = stampAt(options.origin, sim.time());
+    v.due.odom = due.odom;
+    v.due.imu = due.imu;
+    v.due.tf = due.tf;
+    v.due.rotor_speeds = due.rotor_speeds;
+    v.due.odometry_sensor = odometry_sensor;
+    v.sample.state = sim.state();
+    v.imu_model = &imu_model;
+    v.odometry_model = &odometry_model;
     if (due.imu)
-      out.imu_message = toImu(imu_model.measure(s.body_rates, sim.specificForce(), s.orientation), imu_model, stamp,
-                              config.base_frame);
-    if (due.tf)
-    {
-      out.tf_message.transforms.resize(1);
-      out.tf_message.transforms[0] = toTransform(s, stamp, config.world_frame, config.base_frame);
-    }
-    if (due.rotor_speeds)
-      out.rotor_speeds_message = toRotorSpeeds(s.rotor_speeds, stamp, config.base_frame);
+      v.sample.imu = imu_model.measure(v.sample.state.body_rates, sim.specificForce(), v.sample.state.orientation);
     if (odometry_sensor)
-      out.odometry_sensor_message =
-          toOdometry(odometry_model.measure(s), odometry_model, stamp, config.world_frame, config.base_frame);
-    writer.commit();
-    summary.messages +=
-        static_cast<std::uint64_t>(due.odom) + due.imu + due.tf + due.rotor_speeds + (odometry_sensor ? 1 : 0);
+      v.sample.odometry_sensor = odometry_model.measure(v.sample.state);
+    sink->write(out);
   };
 
   const double dt = config.options.time_step;
@@ -379,8 +190,9 @@ OfflineSummary simulate(const SimulatorConfig& config, const std::vector<TimedCo
     sim.step();
     write(n + 1);
   }
-  writer.finish();
+  sink->finish();
   summary.steps = steps;
+  summary.messages = sink->messages();
   return summary;
 }
 
@@ -389,13 +201,15 @@ OfflineSummary simulate(const SimulatorConfig& config, const std::vector<TimedCo
 OfflineSummary runOffline(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
                           const OfflineOptions& options, rosbag::Bag* bag)
 {
-  return simulate(config, commands, options, bag, RosbagKeys(topicsOf(options)));
+  BagSink sink(bag, sinkOptions(config, options), descriptions(config, options));
+  return simulate(config, commands, options, &sink);
 }
 
 OfflineSummary runOffline(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
                           const OfflineOptions& options, BagWriter* bag)
 {
-  return simulate(config, commands, options, bag, BagWriterKeys(bag, topicsOf(options)));
+  BagSink sink(bag, sinkOptions(config, options), descriptions(config, options));
+  return simulate(config, commands, options, &sink);
 }
 
 OfflineSummary runOffline(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,

@@ -1,0 +1,57 @@
+// The output sink that publishes: message conversion and one publisher per stream
+// and vehicle, with what ROS can batch batched: one /tf message per step carrying
+// every vehicle's transform, one MarkerArray with every vehicle's airframe.
+#pragma once
+
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <ros/ros.h>
+
+#include "quadcopter_sim/ros/lateness.h"
+#include "quadcopter_sim/ros/output_sink.h"
+
+namespace quadcopter_sim
+{
+namespace ros_layer
+{
+struct PublisherSinkOptions
+{
+  int queue_size = 1000;         ///< publisher queue length (deep, so fast runs lose nothing)
+  bool odometry_sensor = false;  ///< advertise odometry_sensor/odom
+  bool markers = false;          ///< advertise the MarkerArray
+  /// The MarkerArray's topic on the shared handle ("markers" of the single node).
+  std::string markers_topic = "markers";
+  bool clock = false;  ///< advertise /clock (the engine is the time source)
+};
+
+class RosPublisherSink : public OutputSink
+{
+ public:
+  /// Advertises each vehicle's topics on its handle in `vehicle_handles` (odom, imu,
+  /// rotor_speeds and odometry_sensor/odom, latched: a subscriber that connects late
+  /// gets the current state at once), and /tf, /clock and the markers on `shared`.
+  RosPublisherSink(const std::vector<ros::NodeHandle>& vehicle_handles, const ros::NodeHandle& shared,
+                   std::vector<VehicleDescription> vehicles, const PublisherSinkOptions& options);
+
+  void write(const StepOutput& outputs) override;
+
+  /// Each message's publish() call against its deadline, since the start
+  /// (wall-clock pacing; odom, imu, odometry_sensor, tf, rotor_speeds, /clock).
+  LatenessHistogram lateness() const;
+
+ private:
+  struct Publishers
+  {
+    ros::Publisher odom, imu, rotor_speeds, odometry_sensor;
+  };
+  std::vector<VehicleDescription> vehicles_;
+  std::vector<Publishers> publishers_;
+  ros::Publisher tf_, markers_, clock_;
+  mutable std::mutex lateness_mutex_;
+  LatenessHistogram lateness_;
+};
+
+}  // namespace ros_layer
+}  // namespace quadcopter_sim

@@ -1,0 +1,72 @@
+#include "quadcopter_sim/ros/lockstep_pacer.h"
+
+#include <algorithm>
+#include <chrono>
+
+namespace quadcopter_sim
+{
+namespace ros_layer
+{
+LockstepPacer::LockstepPacer(std::uint64_t period_steps, std::size_t vehicles)
+  : period_steps_(std::max<std::uint64_t>(1, period_steps)), next_period_(vehicles, 0)
+{
+}
+
+std::uint64_t LockstepPacer::stamp(const EngineInput& input, std::uint64_t open)
+{
+  if (input.kind != EngineInput::Kind::kCommand || !input.period || input.vehicle >= next_period_.size())
+    return open;
+  // `open` is the start of the period that runs next (the physics thread commits
+  // whole periods).
+  std::uint64_t& next = next_period_[input.vehicle];
+  next = std::max(next, (open + period_steps_ - 1) / period_steps_);
+  return (next++) * period_steps_;
+}
+
+bool LockstepPacer::ready(std::uint64_t period) const
+{
+  for (std::uint64_t next : next_period_)
+    if (next <= period)
+      return false;
+  return true;
+}
+
+void LockstepPacer::onReset(Engine& engine, std::size_t vehicle)
+{
+  if (vehicle >= next_period_.size())
+    return;
+  const std::uint64_t period = engine.steps() / period_steps_;
+  std::vector<Engine::Queue::Entry> dropped;
+  engine.queue().removeIf(
+      [vehicle](const Engine::Queue::Entry& e)
+      { return e.input.kind == EngineInput::Kind::kCommand && e.input.period && e.input.vehicle == vehicle; },
+      &dropped);
+  engine.queue().locked([&] { next_period_[vehicle] = period; });
+}
+
+void LockstepPacer::run(Engine& engine, const std::atomic<bool>& running)
+{
+  engine.setOrigin(ros::Time(0, 0));  // deterministic stamps: the simulated time itself
+  engine.begin();
+  while (running)
+  {
+    const std::uint64_t period = engine.steps() / period_steps_;
+    const bool go = !engine.paused() && engine.queue().locked([&] { return ready(period); });
+    if (!go)
+    {
+      engine.queue().waitUntil(std::chrono::steady_clock::now() + std::chrono::milliseconds(100));
+      engine.applyDue();
+      continue;
+    }
+    engine.advance((period + 1) * period_steps_);
+    if (engine.steps() == (period + 1) * period_steps_)
+    {
+      ++engine.counters().lockstep_periods;
+      engine.publishClock();
+    }
+    engine.applyDue();
+  }
+}
+
+}  // namespace ros_layer
+}  // namespace quadcopter_sim

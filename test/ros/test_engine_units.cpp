@@ -1,0 +1,222 @@
+// The engine's pieces that need no master: the input queue and the bag sink.
+#include <chrono>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nav_msgs/Odometry.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <tf2_msgs/TFMessage.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include "quadcopter_sim/ros/bag_sink.h"
+#include "quadcopter_sim/ros/bag_writer.h"
+#include "quadcopter_sim/ros/input_queue.h"
+#include "quadcopter_sim/ros/markers.h"
+
+namespace quadcopter_sim
+{
+namespace ros_layer
+{
+namespace
+{
+using Queue = InputQueue<int>;
+
+std::vector<int> inputs(const std::vector<Queue::Entry>& entries)
+{
+  std::vector<int> values;
+  for (const auto& e : entries)
+    values.push_back(e.input);
+  return values;
+}
+
+TEST(InputQueue, CommitHandsOverTheStepsBeforeItsTargetInStepOrder)
+{
+  Queue queue;
+  queue.push(1, [](const int&, std::uint64_t) { return 5; }, false);
+  queue.push(2, [](const int&, std::uint64_t) { return 2; }, false);
+  queue.push(3, [](const int&, std::uint64_t) { return 5; }, false);  // same step: after the first one
+  queue.push(4, [](const int&, std::uint64_t) { return 9; }, false);
+  std::vector<Queue::Entry> out;
+  queue.commit(6, &out);
+  EXPECT_EQ(inputs(out), (std::vector<int> { 2, 1, 3 }));
+  EXPECT_EQ(out[0].step, 2u);
+  EXPECT_EQ(out[1].step, 5u);
+  EXPECT_EQ(queue.size(), 1u);
+  EXPECT_EQ(queue.open(), 6u);
+}
+
+TEST(InputQueue, APushNeverLandsOnACommittedStep)
+{
+  Queue queue;
+  std::vector<Queue::Entry> out;
+  queue.commit(10, &out);
+  std::uint64_t seen = 0;
+  // The stamp sees the open step; an earlier answer is raised to it.
+  EXPECT_EQ(queue.push(1, [&](const int&, std::uint64_t open) { seen = open; return 3; }, false), 10u);
+  EXPECT_EQ(seen, 10u);
+  EXPECT_EQ(queue.push(2, [](const int&, std::uint64_t) { return 12; }, false), 12u);
+  EXPECT_EQ(queue.push(3, false), 10u);
+  // take() hands over up to and including the step done, without moving the open step.
+  queue.take(10, &out);
+  EXPECT_EQ(inputs(out), (std::vector<int> { 1, 3 }));
+  EXPECT_EQ(queue.open(), 10u);
+}
+
+TEST(InputQueue, RewindMovesLaterInputsToThePauseStep)
+{
+  Queue queue;
+  std::vector<Queue::Entry> out;
+  queue.commit(10, &out);
+  queue.push(1, [](const int&, std::uint64_t) { return 12; }, false);
+  queue.push(2, [](const int&, std::uint64_t) { return 11; }, false);
+  queue.rewind(7);
+  EXPECT_EQ(queue.open(), 7u);
+  EXPECT_EQ(queue.push(3, false), 7u);
+  queue.take(7, &out);
+  EXPECT_EQ(inputs(out), (std::vector<int> { 2, 1, 3 }));  // order by step, then by push
+  for (const auto& e : out)
+    EXPECT_EQ(e.step, 7u);
+  queue.rewind(9);  // not before the open step: nothing changes
+  EXPECT_EQ(queue.open(), 7u);
+}
+
+TEST(InputQueue, AWakeIsNotLostAndTheDeadlineEndsAWait)
+{
+  Queue queue;
+  const auto soon = [] { return std::chrono::steady_clock::now() + std::chrono::milliseconds(20); };
+  EXPECT_FALSE(queue.waitUntil(soon()));
+  queue.push(1, false);  // no wake asked for
+  EXPECT_FALSE(queue.waitUntil(soon()));
+  queue.push(2, true);  // before the wait: the wait returns at once
+  EXPECT_TRUE(queue.waitUntil(std::chrono::steady_clock::now() + std::chrono::hours(1)));
+  std::thread other([&] { queue.notify(); });
+  EXPECT_TRUE(queue.waitUntil(std::chrono::steady_clock::now() + std::chrono::hours(1)));
+  other.join();
+  std::vector<Queue::Entry> removed;
+  queue.removeIf([](const Queue::Entry& e) { return e.input == 1; }, &removed);
+  EXPECT_EQ(inputs(removed), std::vector<int> { 1 });
+  EXPECT_EQ(queue.size(), 1u);
+}
+
+VehicleDescription vehicle(const std::string& name)
+{
+  VehicleDescription d;
+  d.ns = "/" + name;
+  d.base_frame = name + "/base_link";
+  d.marker_ns = d.ns;
+  return d;
+}
+
+StepOutput stepOf(std::uint64_t step, std::size_t vehicles, bool imu_only)
+{
+  StepOutput out;
+  out.step = step;
+  out.time = 0.01 * static_cast<double>(step + 1);  // record times from 0.01 s (a bag holds no 0)
+  out.stamp = ros::Time(0, 0) + ros::Duration(out.time);
+  out.vehicles.resize(vehicles);
+  for (std::size_t i = 0; i < vehicles; ++i)
+  {
+    VehicleOutput& v = out.vehicles[i];
+    v.sample.state.position.x() = static_cast<double>(i);
+    v.sample.state.position.z() = out.time;
+    v.due.imu = true;
+    v.due.odom = v.due.tf = v.due.rotor_speeds = v.due.markers = !imu_only;
+  }
+  return out;
+}
+
+TEST(BagSink, WritesEveryVehicleWithOneTfAndOneMarkerArrayPerStep)
+{
+  const std::string path = testing::TempDir() + "bag_sink.bag";
+  const ImuModel imu_model(ImuNoiseParameters(), 200.0, 0);
+  const OdometryNoiseModel odometry_model(OdometryNoiseParameters(), 0);
+  for (const bool thread : { false, true })
+  {
+    SCOPED_TRACE(thread ? "writer thread" : "one thread");
+    BagSinkOptions options;
+    options.vehicles = { VehicleBagTopics::under("/a"), VehicleBagTopics::under("/b") };
+    options.markers_topic = "/markers";
+    options.streams.markers = true;
+    options.writer_thread = thread;
+    std::uint64_t handed = 0;
+    {
+      BagWriter bag(path);
+      BagSink sink(&bag, options, { vehicle("a"), vehicle("b") });
+      for (std::uint64_t k = 0; k < 300; ++k)  // more than a ring of batches
+      {
+        StepOutput out = stepOf(k, 2, k % 2 == 1);
+        for (VehicleOutput& v : out.vehicles)
+        {
+          v.imu_model = &imu_model;
+          v.odometry_model = &odometry_model;
+        }
+        sink.write(out);
+      }
+      sink.finish();
+      handed = sink.messages();
+      bag.close();
+    }
+    // Per vehicle: 150 odom, 300 imu, 150 rotor_speeds; 150 /tf and /markers.
+    EXPECT_EQ(handed, 2u * (150 + 300 + 150) + 150 + 150);
+    rosbag::Bag bag(path, rosbag::bagmode::Read);
+    for (const std::string topic : { "/a/odom", "/b/odom", "/a/rotor_speeds", "/b/rotor_speeds", "/tf", "/markers" })
+      EXPECT_EQ(rosbag::View(bag, rosbag::TopicQuery(topic)).size(), 150u) << topic;
+    EXPECT_EQ(rosbag::View(bag, rosbag::TopicQuery("/a/imu")).size(), 300u);
+    EXPECT_EQ(rosbag::View(bag, rosbag::TopicQuery("/a/odometry_sensor/odom")).size(), 0u);  // never due
+    ros::Time previous;
+    for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery("/tf")))
+    {
+      const auto tf = m.instantiate<tf2_msgs::TFMessage>();
+      ASSERT_TRUE(tf);
+      ASSERT_EQ(tf->transforms.size(), 2u);
+      EXPECT_EQ(tf->transforms[1].child_frame_id, "b/base_link");
+      EXPECT_EQ(tf->transforms[1].transform.translation.x, 1.0);
+      EXPECT_EQ(tf->transforms[0].header.stamp, m.getTime());
+      EXPECT_GT(m.getTime(), previous);  // strictly increasing
+      previous = m.getTime();
+    }
+    for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery("/markers")))
+    {
+      const auto markers = m.instantiate<visualization_msgs::MarkerArray>();
+      ASSERT_TRUE(markers);
+      ASSERT_EQ(markers->markers.size(), 2u * kAirframeMarkerCount);
+      EXPECT_EQ(markers->markers.back().ns, "/b");
+    }
+  }
+}
+
+TEST(BagSink, RecordsOnlyTheSelectedStreams)
+{
+  const std::string path = testing::TempDir() + "bag_sink_selected.bag";
+  const ImuModel imu_model(ImuNoiseParameters(), 200.0, 0);
+  BagSinkOptions options;
+  options.vehicles = { VehicleBagTopics::under("/a") };
+  options.streams = DueOutputs();
+  options.streams.odom = true;
+  options.streams.clock = true;
+  {
+    BagWriter bag(path);
+    BagSink sink(&bag, options, { vehicle("a") });
+    for (std::uint64_t k = 0; k < 10; ++k)
+    {
+      StepOutput out = stepOf(k, 1, k % 2 == 1);
+      out.vehicles[0].imu_model = &imu_model;
+      out.clock = true;
+      sink.write(out);
+    }
+    sink.finish();
+    EXPECT_EQ(sink.messages(), 5u + 10u);
+    bag.close();
+  }
+  rosbag::Bag bag(path, rosbag::bagmode::Read);
+  EXPECT_EQ(rosbag::View(bag, rosbag::TopicQuery("/a/odom")).size(), 5u);
+  EXPECT_EQ(rosbag::View(bag, rosbag::TopicQuery("/clock")).size(), 10u);
+  EXPECT_EQ(rosbag::View(bag).size(), 15u);
+}
+
+}  // namespace
+}  // namespace ros_layer
+}  // namespace quadcopter_sim
