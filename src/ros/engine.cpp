@@ -57,7 +57,7 @@ VehicleConfig vehicleConfig(const SimulatorConfig& config, bool lockstep)
 
 Engine::Engine(std::vector<Vehicle> vehicles, std::vector<VehicleDescription> descriptions,
                const EngineOptions& options)
-  : vehicles_(std::move(vehicles)), descriptions_(std::move(descriptions)), options_(options), markers_(options.markers)
+  : vehicles_(std::move(vehicles)), descriptions_(std::move(descriptions)), options_(options), paused_(options.start_paused), markers_(options.markers)
 {
   if (vehicles_.empty())
     throw std::invalid_argument("the engine needs at least one vehicle");
@@ -428,6 +428,12 @@ void Engine::setMarkersEnabled(bool on)
         engine.enableMarkers(on);
         return true;
       });
+}
+
+InputResult Engine::setNoiseEnabled(bool on)
+{
+  (void)on;
+  return { InputStatus::kRejected, "rejected: switching the sensor noise at run time is not supported yet" };
 }
 
 }  // namespace ros_layer

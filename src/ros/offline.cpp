@@ -13,10 +13,11 @@
 #include "quadcopter_sim/RotorSpeeds.h"
 #include "quadcopter_sim/ros/bag_sink.h"
 #include "quadcopter_sim/ros/bag_writer.h"
+#include "quadcopter_sim/ros/engine.h"
 #include "quadcopter_sim/ros/conversions.h"
 #include "quadcopter_sim/ros/output_schedule.h"
 #include "quadcopter_sim/rotation.h"
-#include "quadcopter_sim/simulator.h"
+#include "quadcopter_sim/vehicle.h"
 
 namespace quadcopter_sim
 {
@@ -120,79 +121,40 @@ std::vector<VehicleDescription> descriptions(const SimulatorConfig& config, cons
 OfflineSummary simulate(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
                         const OfflineOptions& options, BagSink* sink)
 {
-  Simulator sim(config.params, config.options);
-  const State initial = initialState(config);
-  if (!sim.setState(initial))
-    throw std::runtime_error("invalid initial state");
-  sim.setCommand(config.initial_rotor_speeds);
-  Disturbance wind;
-  wind.wind_velocity = config.wind;
-  sim.setDisturbance(wind);
-  // The same sensor models, seeds and sampling order as the node.
-  ImuModel imu_model(config.imu_noise, config.imu_rate, config.seed);
-  OdometryNoiseModel odometry_model(config.odometry_noise, config.seed);
-
-  OfflineSummary summary;
-  StepOutput out;
-  out.vehicles.resize(1);
-  auto write = [&](std::uint64_t step)
-  {
-    const DueOutputs due = dueOutputs(config, step);
-    const bool odometry_sensor =
-        config.odometry_sensor_enabled && isDue(step, config.odometry_sensor_rate, config.physics_rate);
-    if (!due.any() && !odometry_sensor)
-      return;
-    VehicleOutput& v = out.vehicles[0];
-    out.step = step;
-    out.time = sim.time();
-    out.stamp = stampAt(options.origin, sim.time());
-    v.due.odom = due.odom;
-    v.due.imu = due.imu;
-    v.due.tf = due.tf;
-    v.due.rotor_speeds = due.rotor_speeds;
-    v.due.odometry_sensor = odometry_sensor;
-    v.sample.state = sim.state();
-    v.imu_model = &imu_model;
-    v.odometry_model = &odometry_model;
-    if (due.imu)
-      v.sample.imu = imu_model.measure(v.sample.state.body_rates, sim.specificForce(), v.sample.state.orientation);
-    if (odometry_sensor)
-      v.sample.odometry_sensor = odometry_model.measure(v.sample.state);
-    sink->write(out);
-  };
-
+  // The engine of the node, with the bag sink and no pacer: as fast as it goes. No
+  // command watchdog (the commands are the schedule, as in lockstep).
+  std::vector<Vehicle> vehicles;
+  vehicles.emplace_back(vehicleConfig(config, true));
+  Engine engine(std::move(vehicles), descriptions(config, options), EngineOptions());
+  engine.addSink(sink);
+  engine.setOrigin(options.origin);
   const double dt = config.options.time_step;
   const auto steps = static_cast<std::uint64_t>(std::llround(options.duration / dt));
-  std::size_t next = 0;
-  write(0);
-  for (std::uint64_t n = 0; n < steps; ++n)
+  // Each command from the first step that starts at or after its stamp (in order; of
+  // several at one step the last one wins, as in the node, where each arrival
+  // replaces the command). The start of step n is n dt, as the simulator counts it.
+  std::uint64_t n = 0;
+  for (const TimedCommand& command : commands)
   {
-    // Every command stamped at or before the start of this step, in order; the
-    // last one wins (as in the node, where each arrival replaces the command).
-    const ros::Time step_start = stampAt(options.origin, sim.time());
-    while (next < commands.size() && commands[next].stamp <= step_start)
-    {
-      switch (sim.setCommand(commands[next].rotor_speeds))
-      {
-        case CommandStatus::kRejected:
-          ++summary.commands_rejected;
-          break;
-        case CommandStatus::kClamped:
-          ++summary.commands_clamped;
-          ++summary.commands_applied;
-          break;
-        case CommandStatus::kAccepted:
-          ++summary.commands_applied;
-          break;
-      }
-      ++next;
-    }
-    sim.step();
-    write(n + 1);
+    while (n < steps && stampAt(options.origin, static_cast<double>(n) * dt) < command.stamp)
+      ++n;
+    if (n >= steps)
+      break;  // after the end of the run
+    EngineInput input;
+    input.kind = EngineInput::Kind::kCommand;
+    input.command = command.rotor_speeds;
+    engine.queue().push(std::move(input), [n](const EngineInput&, std::uint64_t) { return n; }, false);
   }
+  engine.begin();
+  engine.advance(steps);
   sink->finish();
+  const VehicleCounters counters = engine.vehicle(0).counters();
+  OfflineSummary summary;
   summary.steps = steps;
   summary.messages = sink->messages();
+  summary.commands_applied = counters.accepted_commands + counters.clamped_commands;
+  summary.commands_clamped = counters.clamped_commands;
+  summary.commands_rejected = counters.rejected_commands;
   return summary;
 }
 

@@ -72,7 +72,12 @@ InputResult WallClockPacer::setRealTimeFactor(Engine& engine, double factor)
 
 void WallClockPacer::run(Engine& engine, const std::atomic<bool>& running)
 {
-  engine.queue().locked([&] { engine_ = &engine; });
+  engine.queue().locked(
+      [&]
+      {
+        engine_ = &engine;
+        paused_ = engine.paused();
+      });
   // The engine as time source starts its clock at 0; otherwise stamps are the ROS
   // (wall) time at start plus the simulated time.
   engine.setOrigin(clock_source_ ? ros::Time(0, 0) : stampAt(ros::Time::now(), -engine.time()));

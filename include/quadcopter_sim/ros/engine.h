@@ -74,6 +74,8 @@ struct EngineOptions
   /// Airframe markers at markers_rate [Hz]; switchable at run time (setMarkersEnabled).
   bool markers = false;
   double markers_rate = 20.0;
+  /// Start paused (the initial state is still handed out).
+  bool start_paused = false;
 };
 
 class Engine
@@ -171,6 +173,9 @@ class Engine
   InputResult setWind(const Eigen::Vector3d& wind);
   /// Markers on or off.
   void setMarkersEnabled(bool on);
+  /// Sensor noise on or off for every vehicle (refused while the core's Vehicle has no
+  /// switch for it).
+  InputResult setNoiseEnabled(bool on);
 
   /// Counters of the engine (diagnostics).
   struct Counters
