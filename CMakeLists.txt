@@ -223,6 +223,8 @@ if(CATKIN_ENABLE_TESTING)
     # time at the default fast factor, nothing lost) is not a run_tests target: catkin
     # runs two tests at a time, and whether rosbag keeps up depends on the rest of the
     # machine's load, so scripts/test runs it alone after the others (docs/time.md).
+    # The node's own recording (record/path) at factor 100 holds every message.
+    add_rostest(test/ros/own_recording.test ARGS model:=${model} DEPENDENCIES ${PROJECT_NAME}_node)
     foreach(scenario time_suspended time_clock_jump)
       add_rostest(test/ros/${scenario}.test ARGS model:=${model} DEPENDENCIES ${PROJECT_NAME}_node)
     endforeach()

@@ -9,6 +9,7 @@
   <arg name="model" default="" doc="newton_euler or euler_lagrange; empty = as in the config"/>
   <arg name="record" default="false" doc="record odom, imu, rotor speeds, commands and tf with rosbag"/>
   <arg name="bag" default="$(env HOME)/.ros/quadcopter_sim.bag" doc="path of the recorded bag"/>
+  <arg name="record_outputs" default="" doc="path of a bag in which the simulator records its own outputs, losslessly at any real-time factor (parameter record/path); empty = off"/>
   <arg name="output" default="screen"/>
   <arg name="rviz" default="false" doc="open rviz with rviz/quadcopter.rviz (tf, odometry trail, airframe markers)"/>
   <!-- Time (docs/time.md). -->
@@ -32,6 +33,7 @@
       <param if="$(arg lockstep)" name="lockstep" value="true"/>
       <param if="$(arg start_paused)" name="start_paused" value="true"/>
       <param if="$(eval arg('real_time_factor') != '')" name="real_time_factor" value="$(arg real_time_factor)"/>
+      <param if="$(eval arg('record_outputs') != '')" name="record/path" value="$(arg record_outputs)"/>
     </node>
   </group>
 

@@ -212,16 +212,23 @@ void Engine::apply(EngineInput& input)
   const bool was_timed_out = v.timedOut();
   const InputResult result = v.setCommand(input.command);
   const Eigen::Vector4d& c = input.command;
+  // The reason without its "rejected: " / "clamped: " (the message says it).
+  const auto detail = [&result]
+  {
+    const std::string::size_type colon = result.reason.find(": ");
+    return colon == std::string::npos ? result.reason : result.reason.substr(colon + 2);
+  };
   if (result.status == InputStatus::kRejected)
   {
     if (log.allow(NamedLog::kRejectedCommand, 1.0))
-      log.warn("%s [%g, %g, %g, %g] (%llu rejected so far); keeping the previous command", result.reason.c_str(), c[0],
-               c[1], c[2], c[3], static_cast<unsigned long long>(v.counters().rejected_commands));
+      log.warn("rejected a rotor command [%g, %g, %g, %g]: %s (%llu rejected so far); keeping the previous command",
+               c[0], c[1], c[2], c[3], detail().c_str(),
+               static_cast<unsigned long long>(v.counters().rejected_commands));
     return;
   }
   if (result.status == InputStatus::kClamped && log.allow(NamedLog::kClampedCommand, 1.0))
-    log.warn("%s [%g, %g, %g, %g] (%llu clamped so far)", result.reason.c_str(), c[0], c[1], c[2], c[3],
-             static_cast<unsigned long long>(v.counters().clamped_commands));
+    log.warn("clamped a rotor command [%g, %g, %g, %g]: %s (%llu clamped so far)", c[0], c[1], c[2], c[3],
+             detail().c_str(), static_cast<unsigned long long>(v.counters().clamped_commands));
   if (was_timed_out)
     log.info("rotor commands resumed");
 }
