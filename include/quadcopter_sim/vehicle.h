@@ -168,6 +168,10 @@ struct VehicleSample
   ImuSample imu;
   bool has_odometry_sensor = false;
   OdometrySample odometry_sensor;
+  /// True when the samples carry the noise models' errors (their covariances apply);
+  /// false when the noise is switched off (Vehicle::setNoiseEnabled()): the samples
+  /// are the truth and their covariances zero.
+  bool noisy = true;
 };
 
 /// One vehicle. Movable, so std::vector<Vehicle> works; a copy clones the random
@@ -201,7 +205,8 @@ class Vehicle
   /// watchdog.
   InputResult setCommand(const Eigen::Vector4d& rotor_speeds);
   /// The answer setCommand() would give, without applying or counting anything (the
-  /// lockstep pacer queues only commands that will be taken).
+  /// lockstep pacer queues only commands that will be taken). Reads only what the
+  /// constructor set, so it may be called from any thread while another steps.
   InputResult checkCommand(const Eigen::Vector4d& rotor_speeds) const;
 
   /// World-frame air velocity [m/s], held until the next (reset() restores
@@ -232,6 +237,14 @@ class Vehicle
   /// downstream drop their data). Counters are kept. Always accepted.
   InputResult reset();
 
+  /// Switches the sensor noise off or on (a run-time switch, e.g. dynamic_reconfigure).
+  /// Off, sample() returns the truth and draws no random numbers (VehicleSample::noisy
+  /// false); on again, the models go on from where they stopped (biases as they were),
+  /// so a seed and the same switching give the same samples. reset() does not change
+  /// the switch. On at construction.
+  void setNoiseEnabled(bool enabled) { noise_enabled_ = enabled; }
+  bool noiseEnabled() const { return noise_enabled_; }
+
   // --- stepping and sampling ----------------------------------------------------
   /// One physics step (see the class comment).
   StepEvents step();
@@ -240,6 +253,7 @@ class Vehicle
   /// with outputs due, in step order: each sample advances its noise model, so the
   /// same seed gives the same samples in every front end (the node's historic order:
   /// the IMU first, then the odometry sensor). The other flags of `due` are ignored.
+  /// With the noise switched off the samples are the truth.
   void sample(const DueOutputs& due, VehicleSample* out);
   /// sample() with schedule().due(stepCount()).
   void sampleDue(VehicleSample* out) { sample(schedule_.due(stepCount()), out); }
@@ -299,25 +313,31 @@ class Vehicle
                           const Eigen::Vector3d& body_rates) const;
   InputResult reject(std::string reason, std::uint64_t* counter);
 
-  VehicleConfig config_;
-  OutputSchedule schedule_;
+  // What step() reads comes first, together, so that a swarm stepping many vehicles
+  // touches a few cache lines of each (the noise models' generators are 28 kB).
   Simulator simulator_;
-  ImuModel imu_model_;
-  OdometryNoiseModel odometry_model_;
-  Eigen::Vector3d wind_ = Eigen::Vector3d::Zero();
-  ExternalWrench wrench_;
+  double command_timeout_;                                 ///< config_.command_timeout
+  double wrench_duration_;                                 ///< config_.wrench_duration
+  double last_command_time_ = 0.0;                         ///< simulated time of the last accepted command [s]
+  double max_position2_, max_velocity2_, max_body_rate2_;  ///< squared limits
+  bool timed_out_ = false;
+  bool out_of_bounds_ = false;
   /// The disturbance given to the simulator may be stale: wind or wrench changed, or
   /// a wrench acts (it turns with the attitude, in one of the two frames).
   bool disturbance_dirty_ = true;
-  double last_command_time_ = 0.0;  ///< simulated time of the last accepted command [s]
-  bool timed_out_ = false;
-  bool out_of_bounds_ = false;
-  std::string bound_excursion_;
-  double max_position2_ = 0.0, max_velocity2_ = 0.0, max_body_rate2_ = 0.0;  ///< squared limits
-  std::string clamped_reason_;  ///< made once: a saturating controller clamps often
-  VehicleCounters counters_;
   std::uint64_t reported_singular_steps_ = 0;
   std::uint64_t reported_numerical_failures_ = 0;
+  ExternalWrench wrench_;
+  Eigen::Vector3d wind_;
+  VehicleCounters counters_;
+  // The rest: read by inputs, sampling and status.
+  VehicleConfig config_;
+  OutputSchedule schedule_;
+  ImuModel imu_model_;
+  OdometryNoiseModel odometry_model_;
+  bool noise_enabled_ = true;
+  std::string bound_excursion_;
+  std::string clamped_reason_;  ///< made once: a saturating controller clamps often
 };
 
 }  // namespace quadcopter_sim
