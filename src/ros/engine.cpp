@@ -299,6 +299,8 @@ void Engine::emit(std::uint64_t step, const std::chrono::steady_clock::time_poin
       // The sensor models advance one sample per output, in step order, so a seed
       // gives the same samples in every front end.
       vehicles_[i].sample(out.due, &out.sample);
+      out.imu_model = out.sample.noisy ? &vehicles_[i].imuModel() : &truth_imu_;
+      out.odometry_model = out.sample.noisy ? &vehicles_[i].odometryModel() : &truth_odometry_;
       any = true;
     }
   }
@@ -437,10 +439,16 @@ void Engine::setMarkersEnabled(bool on)
       });
 }
 
-InputResult Engine::setNoiseEnabled(bool on)
+void Engine::setNoiseEnabled(bool on)
 {
-  (void)on;
-  return { InputStatus::kRejected, "rejected: switching the sensor noise at run time is not supported yet" };
+  call<bool>(
+      [on](Engine& engine)
+      {
+        for (Vehicle& v : engine.vehicles_)
+          v.setNoiseEnabled(on);
+        engine.logs_.front().info("sensor noise %s", on ? "on" : "off");
+        return true;
+      });
 }
 
 }  // namespace ros_layer

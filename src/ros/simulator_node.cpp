@@ -348,9 +348,27 @@ void SimulatorNode::onWrench(const geometry_msgs::WrenchStamped::ConstPtr& messa
       false);
 }
 
-InputResult SimulatorNode::setRealTimeFactor(double factor)
+namespace
 {
-  return engine_->setRealTimeFactor(factor);
+/// "" for a value taken, else the reason (EngineTimeout's too).
+template <class F>
+std::string answer(F&& f)
+{
+  try
+  {
+    const InputResult r = f();
+    return r.applied() ? std::string() : r.reason;
+  }
+  catch (const EngineTimeout& e)
+  {
+    return e.what();
+  }
+}
+}  // namespace
+
+std::string SimulatorNode::setRealTimeFactor(double factor)
+{
+  return answer([&] { return engine_->setRealTimeFactor(factor); });
 }
 
 void SimulatorNode::setPaused(bool paused)
@@ -358,19 +376,29 @@ void SimulatorNode::setPaused(bool paused)
   engine_->setPaused(paused);
 }
 
-InputResult SimulatorNode::setWind(const Eigen::Vector3d& wind)
+std::string SimulatorNode::setWind(const Eigen::Vector3d& wind)
 {
-  return engine_->setWind(wind);
+  return answer([&] { return engine_->setWind(wind); });
 }
 
-InputResult SimulatorNode::setNoiseEnabled(bool enabled)
+std::string SimulatorNode::setNoiseEnabled(bool enabled)
 {
-  return engine_->setNoiseEnabled(enabled);
+  return answer(
+      [&]
+      {
+        engine_->setNoiseEnabled(enabled);
+        return InputResult();
+      });
 }
 
-void SimulatorNode::setMarkersEnabled(bool enabled)
+std::string SimulatorNode::setMarkersEnabled(bool enabled)
 {
-  engine_->setMarkersEnabled(enabled);
+  return answer(
+      [&]
+      {
+        engine_->setMarkersEnabled(enabled);
+        return InputResult();
+      });
 }
 
 }  // namespace ros_layer

@@ -12,6 +12,8 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include "quadcopter_sim/ros/bag_sink.h"
+#include "quadcopter_sim/ros/engine.h"
+#include "quadcopter_sim/ros/lockstep_pacer.h"
 #include "quadcopter_sim/ros/bag_writer.h"
 #include "quadcopter_sim/ros/input_queue.h"
 #include "quadcopter_sim/ros/markers.h"
@@ -215,6 +217,112 @@ TEST(BagSink, RecordsOnlyTheSelectedStreams)
   EXPECT_EQ(rosbag::View(bag, rosbag::TopicQuery("/a/odom")).size(), 5u);
   EXPECT_EQ(rosbag::View(bag, rosbag::TopicQuery("/clock")).size(), 10u);
   EXPECT_EQ(rosbag::View(bag).size(), 15u);
+}
+
+/// Keeps what the engine hands out.
+class RecordingSink : public OutputSink
+{
+ public:
+  void write(const StepOutput& outputs) override { steps.push_back(outputs); }
+  std::vector<StepOutput> steps;
+};
+
+Engine oneVehicleEngine()
+{
+  std::vector<Vehicle> vehicles;
+  vehicles.emplace_back(VehicleConfig());
+  return Engine(std::move(vehicles), { vehicle("a") }, EngineOptions());
+}
+
+void expectSameState(const State& a, const State& b)
+{
+  EXPECT_EQ(a.position, b.position);
+  EXPECT_EQ(a.velocity, b.velocity);
+  EXPECT_EQ(a.orientation.coeffs(), b.orientation.coeffs());
+  EXPECT_EQ(a.body_rates, b.body_rates);
+  EXPECT_EQ(a.rotor_speeds, b.rotor_speeds);
+}
+
+/// A Vehicle stepped by hand, taking `command` before physics step `at` + 1.
+State byHand(std::uint64_t steps, std::uint64_t at, const Eigen::Vector4d& command)
+{
+  Vehicle v { VehicleConfig() };
+  for (std::uint64_t n = 0; n < steps; ++n)
+  {
+    if (n == at)
+      v.setCommand(command);
+    v.step();
+  }
+  return v.state();
+}
+
+TEST(Engine, AnInputTakesEffectAtExactlyItsStep)
+{
+  const Eigen::Vector4d takeoff = Eigen::Vector4d::Constant(700.0);
+  Engine engine(oneVehicleEngine());
+  RecordingSink sink;
+  engine.addSink(&sink);
+  EngineInput input;
+  input.kind = EngineInput::Kind::kCommand;
+  input.command = takeoff;
+  engine.queue().push(input, [](const EngineInput&, std::uint64_t) { return 5; }, false);
+  engine.begin();
+  engine.advance(7);  // in two batches, as a pacer would
+  engine.advance(40);
+  EXPECT_EQ(engine.steps(), 40u);
+  expectSameState(engine.vehicle(0).state(), byHand(40, 5, takeoff));
+  // One step later is another trajectory: the check can fail.
+  EXPECT_NE(byHand(40, 6, takeoff).velocity, byHand(40, 5, takeoff).velocity);
+  // The outputs: every stream at step 0, then by the schedule (imu every 5 steps).
+  ASSERT_FALSE(sink.steps.empty());
+  EXPECT_EQ(sink.steps.front().step, 0u);
+  EXPECT_TRUE(sink.steps.front().vehicles[0].due.odom);
+  EXPECT_EQ(sink.steps.back().step, 40u);
+  EXPECT_EQ(sink.steps.size(), 9u);  // steps 0, 5, ..., 40
+}
+
+TEST(Engine, APauseInsideABatchStopsThereAndLaterInputsWaitForIt)
+{
+  const Eigen::Vector4d takeoff = Eigen::Vector4d::Constant(700.0);
+  Engine engine(oneVehicleEngine());
+  engine.queue().push(
+      EngineInput { EngineInput::Kind::kCall, 0, Eigen::Vector4d::Zero(), false,
+                    [](Engine& e) { e.pauseNow(true); } },
+      [](const EngineInput&, std::uint64_t) { return 3; }, false);
+  EngineInput command;
+  command.kind = EngineInput::Kind::kCommand;
+  command.command = takeoff;
+  engine.queue().push(command, [](const EngineInput&, std::uint64_t) { return 8; }, false);
+  engine.begin();
+  engine.advance(10);
+  EXPECT_TRUE(engine.paused());
+  EXPECT_EQ(engine.steps(), 3u);
+  // Pushed now, while paused: at the pause step too.
+  EXPECT_EQ(engine.queue().push(EngineInput(), false), 3u);
+  engine.pauseNow(false);
+  engine.advance(30);
+  EXPECT_EQ(engine.steps(), 30u);
+  expectSameState(engine.vehicle(0).state(), byHand(30, 3, takeoff));
+}
+
+TEST(LockstepPacer, APeriodNeedsACommandOfEveryVehicle)
+{
+  LockstepPacer pacer(10, 2);
+  EngineInput a;
+  a.kind = EngineInput::Kind::kCommand;
+  a.period = true;
+  EngineInput b = a;
+  b.vehicle = 1;
+  EXPECT_EQ(pacer.stamp(a, 0), 0u);
+  EXPECT_EQ(pacer.stamp(a, 0), 10u);  // a burst: the next period
+  EXPECT_EQ(pacer.stamp(b, 0), 0u);
+  EXPECT_EQ(pacer.stamp(b, 20), 20u);  // periods before the open step are gone
+  EngineInput rejected = a;
+  rejected.period = false;  // a command the vehicle would refuse: no period
+  EXPECT_EQ(pacer.stamp(rejected, 20), 20u);
+  EXPECT_EQ(pacer.stamp(a, 20), 20u);
+  EXPECT_TRUE(pacer.wakeFor(a));
+  EXPECT_FALSE(pacer.wakeFor(rejected));
 }
 
 }  // namespace

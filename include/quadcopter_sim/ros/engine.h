@@ -173,9 +173,9 @@ class Engine
   InputResult setWind(const Eigen::Vector3d& wind);
   /// Markers on or off.
   void setMarkersEnabled(bool on);
-  /// Sensor noise on or off for every vehicle (refused while the core's Vehicle has no
-  /// switch for it).
-  InputResult setNoiseEnabled(bool on);
+  /// Sensor noise on or off for every vehicle (off: the IMU and odometry_sensor
+  /// outputs are the truth, with zero covariances).
+  void setNoiseEnabled(bool on);
 
   /// Counters of the engine (diagnostics).
   struct Counters
@@ -220,6 +220,9 @@ class Engine
   std::vector<DueOutputs> group_due_;
   StepOutput output_;
   Counters counters_;
+  /// The covariances (zero) of samples taken with the noise switched off.
+  ImuModel truth_imu_ { ImuNoiseParameters(), 1.0, 0 };
+  OdometryNoiseModel truth_odometry_ { OdometryNoiseParameters(), 0 };
 
   std::atomic<bool> running_ { false };
   std::thread thread_;

@@ -85,13 +85,19 @@ class SimulatorNode
   const SimulatorConfig& config() const { return config_; }
   NodeStatistics statistics() const;
 
-  // Runtime setters (dynamic_reconfigure); thread-safe: they go through the engine's
-  // input queue and return once applied, with the reason of a refusal.
-  InputResult setRealTimeFactor(double factor);
+  // Run-time knobs (dynamic_reconfigure). Thread-safe: each goes through the engine's
+  // input queue, takes effect at the step due at its call and returns once applied:
+  // "" or the reason it refuses the value (nothing changed then).
+  /// Wall-clock pacing only (0 = the lossless factor); re-anchors the schedule at the
+  /// current step.
+  std::string setRealTimeFactor(double factor);
   void setPaused(bool paused);
-  InputResult setWind(const Eigen::Vector3d& wind);
-  InputResult setNoiseEnabled(bool enabled);
-  void setMarkersEnabled(bool enabled);
+  /// World-frame wind [m/s], as the wind topic (checked against limits/max_wind).
+  std::string setWind(const Eigen::Vector3d& wind);
+  /// false: the IMU and odometry_sensor publish the truth with zero covariances; on
+  /// again, the noise models go on where they stopped.
+  std::string setNoiseEnabled(bool enabled);
+  std::string setMarkersEnabled(bool enabled);
 
  private:
   void onCommand(const RotorSpeeds::ConstPtr& message);
