@@ -221,8 +221,7 @@ void Engine::apply(EngineInput& input)
   if (result.status == InputStatus::kRejected)
   {
     if (log.allow(NamedLog::kRejectedCommand, 1.0))
-      log.warn("rejected a rotor command [%g, %g, %g, %g]: %s (%llu rejected so far); keeping the previous command",
-               c[0], c[1], c[2], c[3], detail().c_str(),
+      log.warn("rejected a rotor command: %s (%llu rejected so far)", detail().c_str(),
                static_cast<unsigned long long>(v.counters().rejected_commands));
     return;
   }
@@ -331,18 +330,29 @@ void Engine::advance(std::uint64_t target, const std::chrono::steady_clock::time
   for (Queue::Entry& e : incoming_)
     pending_.push_back(std::move(e));
   incoming_.clear();
+  // Only the steps with an output due are looked at (most are not: at the default
+  // rates four in five).
+  std::uint64_t next_output = nextOutputStep(steps_);
   while (true)
   {
-    while (!pending_.empty() && pending_.front().step <= steps_)
+    if (!pending_.empty() && pending_.front().step <= steps_)
     {
-      Queue::Entry entry = std::move(pending_.front());
-      pending_.pop_front();
-      apply(entry.input);
+      while (!pending_.empty() && pending_.front().step <= steps_)
+      {
+        Queue::Entry entry = std::move(pending_.front());
+        pending_.pop_front();
+        apply(entry.input);
+      }
+      next_output = nextOutputStep(steps_);  // an input may have switched the markers
     }
     if (paused_ || steps_ >= target)
       break;
     stepAll();
-    emit(steps_, steps_ == target ? deadline : nullptr);
+    if (steps_ == next_output)
+    {
+      emit(steps_, steps_ == target ? deadline : nullptr);
+      next_output = nextOutputStep(steps_);
+    }
   }
   if (paused_ && steps_ < target)
   {
