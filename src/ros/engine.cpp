@@ -254,6 +254,8 @@ void Engine::report(std::size_t i, const StepEvents& events)
 
 void Engine::stepAll()
 {
+  if (before_step_)
+    before_step_(*this, steps_);
   for (std::size_t i = 0; i < vehicles_.size(); ++i)
   {
     const StepEvents events = vehicles_[i].step();
@@ -261,6 +263,8 @@ void Engine::stepAll()
       report(i, events);
   }
   ++steps_;
+  if (after_step_)
+    after_step_(*this, steps_);
 }
 
 void Engine::emit(std::uint64_t step, const std::chrono::steady_clock::time_point* deadline)

@@ -305,6 +305,22 @@ TEST(Engine, APauseInsideABatchStopsThereAndLaterInputsWaitForIt)
   expectSameState(engine.vehicle(0).state(), byHand(30, 3, takeoff));
 }
 
+TEST(Engine, StepHooksRunAroundEveryPhysicsStep)
+{
+  Engine engine(oneVehicleEngine());
+  std::vector<std::uint64_t> before, after;
+  engine.setStepHooks([&](Engine&, std::uint64_t done) { before.push_back(done); },
+                      [&](Engine& e, std::uint64_t done)
+                      {
+                        after.push_back(done);
+                        EXPECT_EQ(e.vehicle(0).stepCount(), done);
+                      });
+  engine.begin();
+  engine.advance(3);
+  EXPECT_EQ(before, (std::vector<std::uint64_t> { 0, 1, 2 }));
+  EXPECT_EQ(after, (std::vector<std::uint64_t> { 1, 2, 3 }));
+}
+
 TEST(LockstepPacer, APeriodNeedsACommandOfEveryVehicle)
 {
   LockstepPacer pacer(10, 2);

@@ -92,6 +92,15 @@ class Engine
 
   /// Adds a destination of the outputs (before start() or begin()); not owned.
   void addSink(OutputSink* sink) { sinks_.push_back(sink); }
+  /// Called on the physics thread before and after every physics step of all
+  /// vehicles, with the steps done (e.g. a swarm's in-process controllers before, its
+  /// contacts after). Set before start().
+  using StepHook = std::function<void(Engine&, std::uint64_t)>;
+  void setStepHooks(StepHook before, StepHook after)
+  {
+    before_step_ = std::move(before);
+    after_step_ = std::move(after);
+  }
 
   // --- the physics thread ---------------------------------------------------------
   /// Starts the physics thread running `pacer` (not owned; it must outlive stop()).
@@ -204,6 +213,7 @@ class Engine
   std::deque<Queue::Entry> pending_;  ///< taken from the queue, not yet applied (physics thread)
   std::vector<Queue::Entry> incoming_;
   Pacer* pacer_ = nullptr;
+  StepHook before_step_, after_step_;
 
   // Physics thread only.
   std::uint64_t steps_ = 0;
