@@ -119,15 +119,25 @@ add_library(${PROJECT_NAME}_core
 # ---------------------------------------------------------------------------
 # The ROS layer: parameter loading, message conversions, the node class.
 add_library(${PROJECT_NAME}_ros
+  src/ros/bag_sink.cpp
+  src/ros/bag_writer.cpp
   src/ros/controller_config.cpp
   src/ros/controller_node.cpp
   src/ros/controller_reconfigure.cpp
   src/ros/conversions.cpp
+  src/ros/engine.cpp
+  src/ros/external_clock_pacer.cpp
+  src/ros/lockstep_pacer.cpp
   src/ros/markers.cpp
   src/ros/parameter_table.cpp
+  src/ros/named_log.cpp
+  src/ros/ros_publisher_sink.cpp
   src/ros/simulator_config.cpp
+  src/ros/simulator_diagnostics.cpp
   src/ros/simulator_node.cpp
   src/ros/simulator_reconfigure.cpp
+  src/ros/simulator_services.cpp
+  src/ros/wall_clock_pacer.cpp
 )
 target_link_libraries(${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES})
 add_dependencies(${PROJECT_NAME}_ros ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
@@ -149,7 +159,6 @@ target_link_libraries(${PROJECT_NAME}_nodelets ${PROJECT_NAME}_ros ${catkin_LIBR
 # Offline: commands from a bag or CSV in, outputs into a bag (the package's own bag
 # writer or rosbag::Bag); YAML parameter files.
 add_library(${PROJECT_NAME}_offline
-  src/ros/bag_writer.cpp
   src/ros/offline.cpp
   src/ros/yaml_parameters.cpp
 )
@@ -218,6 +227,7 @@ if(CATKIN_ENABLE_TESTING)
     test/ros/test_controller_config.cpp
     test/ros/test_bag_writer.cpp
     test/ros/test_conversions.cpp
+    test/ros/test_engine_units.cpp
     test/ros/test_lateness.cpp
     test/ros/test_markers.cpp
     test/ros/test_parameter_table.cpp
@@ -253,6 +263,8 @@ if(CATKIN_ENABLE_TESTING)
     # time at the default fast factor, nothing lost) is not a run_tests target: catkin
     # runs two tests at a time, and whether rosbag keeps up depends on the rest of the
     # machine's load, so scripts/test runs it alone after the others (docs/time.md).
+    # The node's own recording (record/path) at factor 100 holds every message.
+    add_rostest(test/ros/own_recording.test ARGS model:=${model} DEPENDENCIES ${PROJECT_NAME}_node)
     foreach(scenario time_suspended time_clock_jump)
       add_rostest(test/ros/${scenario}.test ARGS model:=${model} DEPENDENCIES ${PROJECT_NAME}_node)
     endforeach()

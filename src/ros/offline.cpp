@@ -2,25 +2,22 @@
 
 #include <algorithm>
 #include <cmath>
-#include <condition_variable>
-#include <exception>
 #include <fstream>
-#include <mutex>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 #include <utility>
 
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
-#include <tf2_msgs/TFMessage.h>
 
 #include "quadcopter_sim/RotorSpeeds.h"
+#include "quadcopter_sim/ros/bag_sink.h"
 #include "quadcopter_sim/ros/bag_writer.h"
+#include "quadcopter_sim/ros/engine.h"
 #include "quadcopter_sim/ros/conversions.h"
 #include "quadcopter_sim/ros/output_schedule.h"
 #include "quadcopter_sim/rotation.h"
-#include "quadcopter_sim/simulator.h"
+#include "quadcopter_sim/vehicle.h"
 
 namespace quadcopter_sim
 {
@@ -100,287 +97,64 @@ std::vector<TimedCommand> readCommandsFromCsv(const std::string& path)
 
 namespace
 {
-/// The messages due after one physics step. The simulating thread fills them, the
-/// writing thread writes them; slots are reused, so that in the steady state no
-/// message is allocated.
-struct StepOutputs
+BagSinkOptions sinkOptions(const SimulatorConfig& config, const OfflineOptions& options)
 {
-  ros::Time record;
-  bool odom = false, imu = false, tf = false, rotor_speeds = false, odometry_sensor = false;
-  nav_msgs::Odometry odom_message;
-  sensor_msgs::Imu imu_message;
-  tf2_msgs::TFMessage tf_message;
-  RotorSpeeds rotor_speeds_message;
-  nav_msgs::Odometry odometry_sensor_message;
-};
-
-struct Topics
-{
-  std::string odom, imu, tf, rotor_speeds, odometry_sensor;
-};
-
-/// What rosbag::Bag::write takes to name a stream: its topic.
-using RosbagKeys = Topics;
-
-/// What BagWriter::write takes: a typed connection per stream.
-struct BagWriterKeys
-{
-  BagWriterKeys(BagWriter* bag, const Topics& topics)
-    : odom(bag->connection<nav_msgs::Odometry>(topics.odom))
-    , imu(bag->connection<sensor_msgs::Imu>(topics.imu))
-    , tf(bag->connection<tf2_msgs::TFMessage>(topics.tf))
-    , rotor_speeds(bag->connection<RotorSpeeds>(topics.rotor_speeds))
-    , odometry_sensor(bag->connection<nav_msgs::Odometry>(topics.odometry_sensor))
-  {
-  }
-  BagConnection<nav_msgs::Odometry> odom;
-  BagConnection<sensor_msgs::Imu> imu;
-  BagConnection<tf2_msgs::TFMessage> tf;
-  BagConnection<RotorSpeeds> rotor_speeds;
-  BagConnection<nav_msgs::Odometry> odometry_sensor;
-};
-
-/// Writes steps into the bag (rosbag::Bag with RosbagKeys or BagWriter with
-/// BagWriterKeys), in the order they were committed, either on the calling thread or
-/// on a writer thread fed through a bounded ring of batches (the simulation waits
-/// when the writer is kBatches batches behind), so that the simulation and the
-/// message building run alongside the writing.
-template <class Bag, class Keys>
-class StepWriter
-{
- public:
-  StepWriter(Bag* bag, Keys keys, bool thread) : bag_(bag), keys_(std::move(keys)), batches_(kBatches)
-  {
-    for (Batch& batch : batches_)
-      batch.steps.resize(kBatchSize);
-    if (thread)
-      thread_ = std::thread([this] { run(); });
-  }
-
-  StepWriter(const StepWriter&) = delete;
-  StepWriter& operator=(const StepWriter&) = delete;
-
-  /// Stops the writer without rethrowing its error (after an exception elsewhere).
-  ~StepWriter()
-  {
-    if (thread_.joinable())
-    {
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        done_ = true;
-      }
-      ready_.notify_one();
-      thread_.join();
-    }
-  }
-
-  /// The slot for the next step with outputs; valid until commit().
-  StepOutputs& next() { return batches_[filled_ % kBatches].steps[used_]; }
-
-  void commit()
-  {
-    if (++used_ == kBatchSize)
-      handOver();
-  }
-
-  /// Writes everything committed; rethrows an error of the writer.
-  void finish()
-  {
-    if (used_ > 0)
-      handOver();
-    if (thread_.joinable())
-    {
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        done_ = true;
-      }
-      ready_.notify_one();
-      thread_.join();
-    }
-    if (error_)
-      std::rethrow_exception(error_);
-  }
-
- private:
-  static constexpr std::size_t kBatchSize = 64, kBatches = 8;
-
-  struct Batch
-  {
-    std::vector<StepOutputs> steps;
-    std::size_t size = 0;
-  };
-
-  void writeBatch(const Batch& batch)
-  {
-    for (std::size_t i = 0; i < batch.size; ++i)
-    {
-      const StepOutputs& o = batch.steps[i];
-      if (o.odom)
-        bag_->write(keys_.odom, o.record, o.odom_message);
-      if (o.imu)
-        bag_->write(keys_.imu, o.record, o.imu_message);
-      if (o.tf)
-        bag_->write(keys_.tf, o.record, o.tf_message);
-      if (o.rotor_speeds)
-        bag_->write(keys_.rotor_speeds, o.record, o.rotor_speeds_message);
-      if (o.odometry_sensor)
-        bag_->write(keys_.odometry_sensor, o.record, o.odometry_sensor_message);
-    }
-  }
-
-  /// The current batch is complete: write it (no thread) or pass it to the writer
-  /// and wait, if need be, until the next one is free.
-  void handOver()
-  {
-    batches_[filled_ % kBatches].size = used_;
-    used_ = 0;
-    if (!thread_.joinable())
-    {
-      writeBatch(batches_[filled_ % kBatches]);
-      return;
-    }
-    {
-      std::unique_lock<std::mutex> lock(mutex_);
-      ++filled_;
-      ready_.notify_one();
-      free_.wait(lock, [this] { return filled_ - written_ < kBatches || error_; });
-      if (error_)
-        std::rethrow_exception(error_);
-    }
-  }
-
-  void run()
-  {
-    std::unique_lock<std::mutex> lock(mutex_);
-    while (true)
-    {
-      ready_.wait(lock, [this] { return written_ < filled_ || done_; });
-      if (written_ == filled_)
-        return;  // done and everything written
-      const Batch& batch = batches_[written_ % kBatches];
-      lock.unlock();
-      try
-      {
-        writeBatch(batch);
-      }
-      catch (...)
-      {
-        lock.lock();
-        error_ = std::current_exception();
-        free_.notify_one();
-        return;
-      }
-      lock.lock();
-      ++written_;
-      free_.notify_one();
-    }
-  }
-
-  Bag* bag_;
-  const Keys keys_;
-  std::vector<Batch> batches_;
-  std::size_t used_ = 0;       // slots of the current batch filled (the simulating thread's own)
-  std::uint64_t filled_ = 0;   // batches handed over; the current batch is filled_ % kBatches
-  std::uint64_t written_ = 0;  // batches written; the writer's batch is written_ % kBatches
-  std::mutex mutex_;           // guards filled_, written_, done_, error_ while the thread runs
-  std::condition_variable ready_, free_;
-  bool done_ = false;
-  std::exception_ptr error_;
-  std::thread thread_;
-};
-
-Topics topicsOf(const OfflineOptions& options)
-{
-  const std::string prefix = options.ns.empty() ? "/" : "/" + options.ns + "/";
-  return { prefix + "odom", prefix + "imu", "/tf", prefix + "rotor_speeds", prefix + "odometry_sensor/odom" };
+  BagSinkOptions sink;
+  sink.vehicles = { VehicleBagTopics::under(options.ns.empty() ? "" : "/" + options.ns) };
+  sink.streams.markers = false;
+  sink.writer_thread = options.writer_thread;
+  (void)config;
+  return sink;
 }
 
-template <class Bag, class Keys>
-OfflineSummary simulate(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
-                        const OfflineOptions& options, Bag* bag, Keys keys)
+std::vector<VehicleDescription> descriptions(const SimulatorConfig& config, const OfflineOptions& options)
 {
-  Simulator sim(config.params, config.options);
-  const State initial = initialState(config);
-  if (!sim.setState(initial))
-    throw std::runtime_error("invalid initial state");
-  sim.setCommand(config.initial_rotor_speeds);
-  Disturbance wind;
-  wind.wind_velocity = config.wind;
-  sim.setDisturbance(wind);
-  // The same sensor models, seeds and sampling order as the node.
-  ImuModel imu_model(config.imu_noise, config.imu_rate, config.seed);
-  OdometryNoiseModel odometry_model(config.odometry_noise, config.seed);
+  VehicleDescription d;
+  d.ns = options.ns.empty() ? "" : "/" + options.ns;
+  d.world_frame = config.world_frame;
+  d.base_frame = config.base_frame;
+  d.marker_ns = d.ns;
+  d.params = config.params;
+  return { d };
+}
 
-  StepWriter<Bag, Keys> writer(bag, std::move(keys), options.writer_thread);
-  OfflineSummary summary;
-  auto write = [&](std::uint64_t step)
-  {
-    const DueOutputs due = dueOutputs(config, step);
-    const bool odometry_sensor =
-        config.odometry_sensor_enabled && isDue(step, config.odometry_sensor_rate, config.physics_rate);
-    if (!due.any() && !odometry_sensor)
-      return;
-    const ros::Time stamp = stampAt(options.origin, sim.time());
-    const State& s = sim.state();
-    StepOutputs& out = writer.next();
-    // A bag cannot hold a record time of 0; the messages keep their stamps.
-    out.record = std::max(stamp, ros::TIME_MIN);
-    out.odom = due.odom;
-    out.imu = due.imu;
-    out.tf = due.tf;
-    out.rotor_speeds = due.rotor_speeds;
-    out.odometry_sensor = odometry_sensor;
-    if (due.odom)
-      out.odom_message = toOdometry(s, stamp, config.world_frame, config.base_frame);
-    if (due.imu)
-      out.imu_message = toImu(imu_model.measure(s.body_rates, sim.specificForce(), s.orientation), imu_model, stamp,
-                              config.base_frame);
-    if (due.tf)
-    {
-      out.tf_message.transforms.resize(1);
-      out.tf_message.transforms[0] = toTransform(s, stamp, config.world_frame, config.base_frame);
-    }
-    if (due.rotor_speeds)
-      out.rotor_speeds_message = toRotorSpeeds(s.rotor_speeds, stamp, config.base_frame);
-    if (odometry_sensor)
-      out.odometry_sensor_message =
-          toOdometry(odometry_model.measure(s), odometry_model, stamp, config.world_frame, config.base_frame);
-    writer.commit();
-    summary.messages +=
-        static_cast<std::uint64_t>(due.odom) + due.imu + due.tf + due.rotor_speeds + (odometry_sensor ? 1 : 0);
-  };
-
+OfflineSummary simulate(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
+                        const OfflineOptions& options, BagSink* sink)
+{
+  // The engine of the node, with the bag sink and no pacer: as fast as it goes. No
+  // command watchdog (the commands are the schedule, as in lockstep).
+  std::vector<Vehicle> vehicles;
+  vehicles.emplace_back(vehicleConfig(config, true));
+  Engine engine(std::move(vehicles), descriptions(config, options), EngineOptions());
+  engine.addSink(sink);
+  engine.setOrigin(options.origin);
   const double dt = config.options.time_step;
   const auto steps = static_cast<std::uint64_t>(std::llround(options.duration / dt));
-  std::size_t next = 0;
-  write(0);
-  for (std::uint64_t n = 0; n < steps; ++n)
+  // Each command from the first step that starts at or after its stamp (in order; of
+  // several at one step the last one wins, as in the node, where each arrival
+  // replaces the command). The start of step n is n dt, as the simulator counts it.
+  std::uint64_t n = 0;
+  for (const TimedCommand& command : commands)
   {
-    // Every command stamped at or before the start of this step, in order; the
-    // last one wins (as in the node, where each arrival replaces the command).
-    const ros::Time step_start = stampAt(options.origin, sim.time());
-    while (next < commands.size() && commands[next].stamp <= step_start)
-    {
-      switch (sim.setCommand(commands[next].rotor_speeds))
-      {
-        case CommandStatus::kRejected:
-          ++summary.commands_rejected;
-          break;
-        case CommandStatus::kClamped:
-          ++summary.commands_clamped;
-          ++summary.commands_applied;
-          break;
-        case CommandStatus::kAccepted:
-          ++summary.commands_applied;
-          break;
-      }
-      ++next;
-    }
-    sim.step();
-    write(n + 1);
+    while (n < steps && stampAt(options.origin, static_cast<double>(n) * dt) < command.stamp)
+      ++n;
+    if (n >= steps)
+      break;  // after the end of the run
+    EngineInput input;
+    input.kind = EngineInput::Kind::kCommand;
+    input.command = command.rotor_speeds;
+    engine.queue().push(std::move(input), [n](const EngineInput&, std::uint64_t) { return n; }, false);
   }
-  writer.finish();
+  engine.begin();
+  engine.advance(steps);
+  sink->finish();
+  const VehicleCounters counters = engine.vehicle(0).counters();
+  OfflineSummary summary;
   summary.steps = steps;
+  summary.messages = sink->messages();
+  summary.commands_applied = counters.accepted_commands + counters.clamped_commands;
+  summary.commands_clamped = counters.clamped_commands;
+  summary.commands_rejected = counters.rejected_commands;
   return summary;
 }
 
@@ -389,13 +163,15 @@ OfflineSummary simulate(const SimulatorConfig& config, const std::vector<TimedCo
 OfflineSummary runOffline(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
                           const OfflineOptions& options, rosbag::Bag* bag)
 {
-  return simulate(config, commands, options, bag, RosbagKeys(topicsOf(options)));
+  BagSink sink(bag, sinkOptions(config, options), descriptions(config, options));
+  return simulate(config, commands, options, &sink);
 }
 
 OfflineSummary runOffline(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
                           const OfflineOptions& options, BagWriter* bag)
 {
-  return simulate(config, commands, options, bag, BagWriterKeys(bag, topicsOf(options)));
+  BagSink sink(bag, sinkOptions(config, options), descriptions(config, options));
+  return simulate(config, commands, options, &sink);
 }
 
 OfflineSummary runOffline(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,

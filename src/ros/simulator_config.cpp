@@ -152,9 +152,10 @@ ParameterTable makeSimulatorTable()
                   "largest external torque norm"),
   };
   specs.insert(specs.end(), more.begin(), more.end());
-  // diagnostic_period is read by diagnostic_updater in the same namespace; the others
+  // diagnostic_period is read by diagnostic_updater in the same namespace, record/* by the
+  // node (its own recording, README); the others
   // are written there by the dynamic_reconfigure server (cfg/SimulatorReconfigure.cfg).
-  return ParameterTable(std::move(specs), { "diagnostic_period", "paused", "wind_x", "wind_y", "wind_z",
+  return ParameterTable(std::move(specs), { "diagnostic_period", "record", "paused", "wind_x", "wind_y", "wind_z",
                                             "noise_enabled", "markers_enabled" });
 }
 

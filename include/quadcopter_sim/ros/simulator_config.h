@@ -15,25 +15,13 @@
 #include "quadcopter_sim/parameters.h"
 #include "quadcopter_sim/simulator.h"
 #include "quadcopter_sim/state.h"
+#include "quadcopter_sim/vehicle.h"
 #include "quadcopter_sim/ros/parameter_table.h"
 
 namespace quadcopter_sim
 {
 namespace ros_layer
 {
-/// Bounds of physical plausibility: an input (set_state, wind, external wrench)
-/// beyond them is rejected, and a state that leaves them is reported. Generous
-/// defaults (limits/... keys).
-struct PlausibilityLimits
-{
-  double max_position = 1.0e5;         ///< |position| [m]
-  double max_velocity = 1.0e3;         ///< |velocity| [m/s]
-  double max_body_rate = 1.0e3;        ///< |body rate| [rad/s]
-  double max_wind = 200.0;             ///< |wind| [m/s]
-  double max_external_force = 1.0e4;   ///< |external force| [N]
-  double max_external_torque = 1.0e3;  ///< |external torque| [N m]
-};
-
 /// The node's configuration: the core's parameters plus timing, frames and the
 /// initial state. Units in brackets.
 struct SimulatorConfig
@@ -78,7 +66,7 @@ struct SimulatorConfig
   bool markers_enabled = false;  ///< publish the airframe as a MarkerArray on "markers" (rviz)
   double markers_rate = 20.0;    ///< [Hz]
 
-  PlausibilityLimits limits;  ///< limits/...
+  VehicleLimits limits;  ///< limits/... (the core's plausibility bounds, vehicle.h)
 
   /// The keys that were absent and took their defaults (relative names, in table
   /// order), for the node's start-up line.
