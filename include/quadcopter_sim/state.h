@@ -6,7 +6,7 @@
 
 namespace quadcopter_sim
 {
-/// Full rigid-body state plus rotor speeds. Frames follow docs/conventions:
+/// Full rigid-body state plus rotor speeds. Frames follow docs/model.md, "Conventions":
 /// world is ENU (z up), body is FLU with its origin at the centre of mass.
 struct State
 {

@@ -1,9 +1,13 @@
 """Helpers shared by the rostests that fly the reference controller: a vehicle's
 odometry history and its setpoint publisher, and waits with wall-clock deadlines."""
 import math
+import os
 import threading
 import time
+import xmlrpc.client
 
+import rosgraph
+import rosnode
 import rospy
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
@@ -81,3 +85,53 @@ class Vehicle:
 def distance(odom, point):
     p = odom.pose.pose.position
     return math.sqrt((p.x - point[0]) ** 2 + (p.y - point[1]) ** 2 + (p.z - point[2]) ** 2)
+
+
+
+def _connected_to(subscriber, topics):
+    """True when a node whose name contains `subscriber` subscribes to each of `topics`
+    and every publisher of them has an open connection to it (from their bus information)."""
+    caller = rospy.get_name()
+    master = rosgraph.Master(caller)
+    publishers, subscribers, _ = master.getSystemState()
+    publishers, subscribers = dict(publishers), dict(subscribers)
+    for topic in topics:
+        if not any(subscriber in node for node in subscribers.get(topic, [])):
+            return False
+        for node in publishers.get(topic, []):
+            info = xmlrpc.client.ServerProxy(rosnode.get_api_uri(master, node)).getBusInfo(caller)[2]
+            # [connection id, the node at the other end, direction, transport, topic, connected, ...]
+            if not any(c[4] == topic and c[2] == "o" and subscriber in c[1] and c[5] for c in info):
+                return False
+    return True
+
+
+def wait_connected(subscriber, topics, timeout):
+    """Waits until a node whose name contains `subscriber` (e.g. "record" for rosbag
+    record) subscribes to each of `topics` and every publisher of them is connected to it."""
+    def connected():
+        try:
+            return _connected_to(subscriber, topics)
+        except (OSError, rosgraph.MasterException, rosnode.ROSNodeIOException):
+            return False  # a node is starting or stopping: ask again
+    return wait_until(connected, timeout)
+
+
+def cpu_seconds(pid):
+    """User + system CPU time of process `pid` [s] (/proc/<pid>/stat)."""
+    with open("/proc/%d/stat" % pid) as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / float(os.sysconf("SC_CLK_TCK"))
+
+
+def wait_idle(pid, quiet, timeout):
+    """Waits until process `pid` uses no CPU time for `quiet` seconds of wall time
+    (e.g. a recorder that has written everything it received)."""
+    state = {"cpu": cpu_seconds(pid), "since": time.monotonic()}
+
+    def idle():
+        now, cpu = time.monotonic(), cpu_seconds(pid)
+        if cpu != state["cpu"]:
+            state["cpu"], state["since"] = cpu, now
+        return now - state["since"] >= quiet
+    return wait_until(idle, timeout)

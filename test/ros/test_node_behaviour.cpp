@@ -170,15 +170,33 @@ TEST_F(NodeTest, FallMatchesTheAnalyticSolution)
     ASSERT_NEAR(o.twist.twist.linear.z, v, kAnalyticVelocity) << t;
   }
   EXPECT_LT(odom_.back().pose.pose.position.z, z0 - 4.0);  // it really fell
-  // The accelerometer of a falling body reads only the drag: R^T (a + g e_z) = -A v / m.
+  // The accelerometer of a falling body reads only the drag: R^T (a + g e_z) = -A v / m,
+  // checked on every IMU sample that has an odom message of the same stamp.
+  ASSERT_FALSE(imu_.empty());
+  std::size_t matched = 0;
   for (std::size_t i = 0, j = 0; i < imu_.size(); ++i)
   {
     while (j + 1 < odom_.size() && odom_[j].header.stamp < imu_[i].header.stamp)
       ++j;
     if (odom_[j].header.stamp != imu_[i].header.stamp)
       continue;
+    ++matched;
     ASSERT_NEAR(imu_[i].linear_acceleration.z, -A * odom_[j].twist.twist.linear.z / m, kImuTolerance);
     ASSERT_NEAR(imu_[i].linear_acceleration.x, 0.0, kImuTolerance);
+  }
+  ASSERT_GT(matched, 0u) << "no IMU sample has an odom message of the same stamp: nothing was checked";
+  // When every odom step is also an IMU step (whole numbers of physics steps per output,
+  // the odom period a multiple of the IMU's), every odom message within the IMU
+  // samples' span has its sample.
+  const double steps_per_odom = param("physics_rate") / param("odom_rate");
+  const double steps_per_imu = param("physics_rate") / param("imu_rate");
+  if (steps_per_odom == std::round(steps_per_odom) && steps_per_imu == std::round(steps_per_imu) &&
+      std::fmod(steps_per_odom, steps_per_imu) == 0.0)
+  {
+    std::size_t within = 0;
+    for (const auto& o : odom_)
+      within += o.header.stamp >= imu_.front().header.stamp && o.header.stamp <= imu_.back().header.stamp;
+    EXPECT_EQ(matched, within) << "odom messages without the IMU sample of the same stamp";
   }
   if (A == 0)
   {

@@ -12,7 +12,7 @@ import rospkg
 import rospy
 import rosunit
 
-from flight_util import Vehicle
+from flight_util import Vehicle, wait_connected
 
 PACKAGE = "quadcopter_sim"
 RECORD_SECONDS = 6  # [s]
@@ -42,7 +42,8 @@ class PlotBag(unittest.TestCase):
         recorder = subprocess.Popen(["rosbag", "record", "--duration=%d" % RECORD_SECONDS, "-O", bag] + topics,
                                     stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
         try:
-            rospy.sleep(1.0)  # let rosbag subscribe
+            self.assertTrue(wait_connected("record", topics, STARTUP_TIMEOUT),
+                            "rosbag record did not connect to every publisher of %s" % topics)
             vehicle.fly_to(0.5, 0.0, 1.0, 0.3)
             recorder.wait(timeout=PLOT_TIMEOUT)
         finally:

@@ -73,14 +73,17 @@ class TimeTest : public ::testing::Test
            ros::service::call("sim/" + service, empty);
   }
 
-  /// Simulated seconds per wall second over `wall` seconds, from /clock.
-  double measureFactor(double wall)
+  /// Simulated seconds per wall second over `wall` seconds, from /clock, into
+  /// `factor`; false when no /clock message arrived (then `factor` is untouched).
+  bool measureFactor(double wall, double* factor)
   {
-    waitFor([&] { return !clock_.empty(); }, 5.0);
+    if (!waitFor([&] { return !clock_.empty(); }, 5.0))
+      return false;
     const ros::Time sim0 = clock_.back();
     const ros::WallTime wall0 = ros::WallTime::now();
     pauseFor(wall);
-    return (clock_.back() - sim0).toSec() / (ros::WallTime::now() - wall0).toSec();
+    *factor = (clock_.back() - sim0).toSec() / (ros::WallTime::now() - wall0).toSec();
+    return true;
   }
 
   void onOdom(const nav_msgs::Odometry& m) { odom_.push_back(m); }
@@ -107,7 +110,8 @@ TEST_F(TimeTest, RealTimeFactorIsAchieved)
   ASSERT_GT(factor, 0.0);
   ASSERT_TRUE(waitFor([&] { return schedule_resets_ >= 0.0; }, 5.0)) << "no diagnostics";
   const double resets_before = schedule_resets_;
-  const double achieved = measureFactor(3.0);
+  double achieved = 0.0;
+  ASSERT_TRUE(measureFactor(3.0, &achieved)) << "no /clock message within 5 s";
   pauseFor(1.0);  // the next diagnostics update
   // Pacing never runs ahead of the set factor.
   EXPECT_LT(achieved, factor * (1.0 + kFactorTolerance));
@@ -147,6 +151,7 @@ TEST_F(TimeTest, PauseFreezesClockAndStateAndStillTakesCommands)
   // Pause again: the clock and the state stop.
   ASSERT_TRUE(call("pause"));
   pauseFor(0.2);
+  ASSERT_FALSE(clock_.empty()) << "no /clock message";
   const ros::Time frozen = clock_.back();
   const auto z = odom_.back().pose.pose.position.z;
   pauseFor(0.5);

@@ -10,7 +10,8 @@
   stamps track the wall clock again.
 - clock_jump: an external /clock jumps backwards: the node follows it, keeps
   running, counts the jump.
-Selected with the private parameter ~case. Every wait has a wall-clock deadline.
+Selected with the private parameter ~case; each case is its own JUnit test case
+(test_lossless, test_suspended, test_clock_jump). Every wait has a wall-clock deadline.
 """
 import os
 import signal
@@ -31,7 +32,7 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Empty
 
-from flight_util import wait_until
+from flight_util import wait_connected, wait_idle, wait_until
 
 NS = "/quadcopter"
 # Every data output of the default configuration with its period in simulated time.
@@ -62,10 +63,9 @@ def node_pid(name):
 
 
 class TimeFaults(unittest.TestCase):
-    def test_case(self):
-        getattr(self, "check_" + rospy.get_param("~case"))()
+    """One test per case; the launch file's ~case selects which one runs (__main__)."""
 
-    def check_lossless(self):
+    def test_lossless(self):
         # rosbag record takes messages through a subscription queue of 100 per topic;
         # when other work starves it of CPU for longer than that queue lasts, it drops
         # messages whatever the publisher does. The claim is "lossless when the machine
@@ -77,14 +77,8 @@ class TimeFaults(unittest.TestCase):
         record = subprocess.Popen(["rosbag", "record", "-O", bag] + list(OUTPUTS), stdout=subprocess.DEVNULL,
                                   stderr=subprocess.DEVNULL)
         try:
-            master = rosgraph.Master("/test")
-
-            def recording():
-                subscribers = {t: s for t, s in master.getSystemState()[1]}
-                return all(any("record" in n for n in subscribers.get(t, [])) for t in OUTPUTS)
-
-            self.assertTrue(wait_until(recording, 20.0), "rosbag record did not subscribe")
-            time.sleep(2.0)  # registered with the master; now let the connections come up
+            self.assertTrue(wait_connected("record", list(OUTPUTS), 30.0),
+                            "rosbag record did not connect to every output")
             rospy.wait_for_service(NS + "/sim/unpause", timeout=20.0)
             rospy.ServiceProxy(NS + "/sim/unpause", Empty)()
             end = duration + 1.0
@@ -92,7 +86,8 @@ class TimeFaults(unittest.TestCase):
                             "the simulation did not run")
             rospy.ServiceProxy(NS + "/sim/pause", Empty)()
             factor = diagnostics.get("achieved real-time factor")
-            time.sleep(2.0)  # let rosbag drain its queues
+            # Let rosbag drain its queues: it has written everything when it stops working.
+            self.assertTrue(wait_idle(record.pid, 1.0, 60.0), "rosbag record kept working for 60 s")
         finally:
             record.send_signal(signal.SIGINT)
             record.wait(timeout=30)
@@ -124,7 +119,7 @@ class TimeFaults(unittest.TestCase):
                 gaps = [(a, b) for a, b in zip(window, window[1:]) if b - a != round(period * 1e9)]
                 self.assertEqual(gaps[:5], [], "%s: %d gaps in %d messages" % (topic, len(gaps), len(window)))
 
-    def check_suspended(self):
+    def test_suspended(self):
         diagnostics = Diagnostics()
         odom = []
         rospy.Subscriber(NS + "/odom", Odometry, lambda m: odom.append((time.time(), m.header.stamp.to_sec())),
@@ -133,7 +128,7 @@ class TimeFaults(unittest.TestCase):
         resets = diagnostics.get("schedule resets")
         pid = node_pid(NS + "/sim")
         os.kill(pid, signal.SIGSTOP)
-        time.sleep(1.0)
+        time.sleep(1.0)  # the fault itself: 1 s suspended (not a wait for something)
         resumed = time.time()
         os.kill(pid, signal.SIGCONT)
         self.assertTrue(wait_until(lambda: odom and odom[-1][0] > resumed + 2.0, 10.0))
@@ -150,7 +145,7 @@ class TimeFaults(unittest.TestCase):
         stamps = [s for _, s in odom[20:]]
         self.assertEqual(stamps, sorted(stamps))
 
-    def check_clock_jump(self):
+    def test_clock_jump(self):
         diagnostics = Diagnostics()
         odom = []
         rospy.Subscriber(NS + "/odom", Odometry, lambda m: odom.append(m.header.stamp.to_sec()), queue_size=10000)
@@ -178,4 +173,8 @@ class TimeFaults(unittest.TestCase):
 
 if __name__ == "__main__":
     rospy.init_node("test_time_faults")
-    rosunit.unitrun("quadcopter_sim", "time_faults_" + rospy.get_param("~case", "none"), TimeFaults, sys.argv)
+    case = rospy.get_param("~case", "")
+    if not hasattr(TimeFaults, "test_" + case):
+        sys.exit("~case must be one of: %s (got %r)" % (
+            ", ".join(n[len("test_"):] for n in dir(TimeFaults) if n.startswith("test_")), case))
+    rosunit.unitrun("quadcopter_sim", "time_faults_" + case, "__main__.TimeFaults.test_" + case, sys.argv)

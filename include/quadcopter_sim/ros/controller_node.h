@@ -1,7 +1,8 @@
 // The ROS layer of the reference controller: subscribes to the vehicle's odometry
 // and a setpoint, runs the core Controller on every odometry message and publishes
 // the rotor-speed command. Constructed from (node handle, private node handle), like
-// the simulator node, so a nodelet could wrap the same class.
+// the simulator node, so the node's main() and the nodelet (src/ros/controller_nodelet.cpp)
+// wrap the same class.
 #pragma once
 
 #include <stdexcept>
