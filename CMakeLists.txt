@@ -171,6 +171,13 @@ install(FILES nodelet_plugins.xml
 # ---------------------------------------------------------------------------
 # Benchmarks (benchmark/run; docs/benchmarks.md): a target when Google Benchmark is
 # installed, built on request (make quadcopter_sim_core_benchmark), never run by the tests.
+# The ROS floor of the node's CPU figure (benchmark/node_benchmark.py --floor): a
+# minimal roscpp node with the node's outputs and no physics. Built on request (make
+# quadcopter_sim_ros_floor); a developer tool, not installed.
+#catkin_lint: ignore_once uninstalled_target
+add_executable(${PROJECT_NAME}_ros_floor EXCLUDE_FROM_ALL benchmark/ros_floor.cpp)
+target_link_libraries(${PROJECT_NAME}_ros_floor ${catkin_LIBRARIES})
+add_dependencies(${PROJECT_NAME}_ros_floor ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
   # A developer tool, not part of the installed package.

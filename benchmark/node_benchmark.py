@@ -22,8 +22,21 @@
 3. Offline: quadcopter_sim_offline on a constant command with the default outputs
    written to a bag; the steps/s it prints.
 
+4. With --floor, only this: the node against its ROS floor in the same run. The floor
+   (benchmark/ros_floor.cpp, target quadcopter_sim_ros_floor) is a minimal roscpp node
+   that wakes at the same steps and publishes the same messages at the same rates with
+   no physics. Both run at once on the same master, under the same load, the node in
+   /quadcopter and the floor in /floor (its /tf and /clock remapped into /floor), with
+   the default configuration (and publish_clock with --clock); every output topic of
+   both is read by a C++ subscriber (topic_tools relay, one process per topic). For
+   each run: the CPU of each over the same window, the ratio node / floor, and the
+   publication lateness p50 / p99 of each (their diagnostics, the same histogram since
+   the start). Then a table of the medians against the target (ratio <= 1.1).
+
 Usage: benchmark/node_benchmark.py [--duration 30] [--latency-duration 15] [--runs 3]
-(from a sourced workspace, with /usr/bin/python3).
+       benchmark/node_benchmark.py --floor [--clock] [--duration 30] [--runs 5]
+(from a sourced workspace, with /usr/bin/python3; --floor needs the target
+quadcopter_sim_ros_floor built: catkin_make quadcopter_sim_ros_floor).
 """
 import argparse
 import json
@@ -64,6 +77,20 @@ def cpu_seconds(pid):
     with open("/proc/%d/stat" % pid) as f:
         fields = f.read().rsplit(")", 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / float(CLK_TCK)  # utime, stime
+
+
+def cpu_seconds_precise(pid):
+    """CPU time of every thread of `pid` [s], in nanoseconds from the scheduler
+    (/proc/<pid>/task/*/schedstat) rather than clock ticks: at ~5 % of a core, ticks
+    of 10 ms leave a 30 s run with about 1 % of error."""
+    total = 0
+    for task in os.listdir("/proc/%d/task" % pid):
+        try:
+            with open("/proc/%d/task/%s/schedstat" % (pid, task)) as f:
+                total += int(f.read().split()[0])
+        except (OSError, ValueError, IndexError):
+            pass  # a thread that ended meanwhile
+    return total * 1e-9
 
 
 def vm_rss_mb(pid):
@@ -175,6 +202,115 @@ def real_time_run(duration, subscribe, relays=False):
     return 100.0 * (c1 - c0) / (t1 - t0), rss, {k: list(v) for k, v in delays.items()}, dict(lateness)
 
 
+FLOOR_NS = "floor"
+FLOOR_HARDWARE_ID = "quadcopter_sim_ros_floor"
+
+
+def floor_run(duration, clock):
+    """The node and its ROS floor at once, every output topic relayed by topic_tools:
+    CPU % of each over the same window and their publication lateness (diagnostics)."""
+    extra = {"publish_clock": "true"} if clock else {}
+    with Master():
+        default = os.path.join(rospkg.RosPack().get_path("quadcopter_sim"), "config", "default.yaml")
+        for ns in (NS, FLOOR_NS):
+            subprocess.check_call(["rosparam", "load", default, "/%s/sim" % ns])
+            for key, value in extra.items():
+                subprocess.check_call(["rosparam", "set", "/%s/sim/%s" % (ns, key), value])
+        processes = {
+            "node": subprocess.Popen([executable("quadcopter_sim_node"), "__ns:=/" + NS, "__name:=sim"],
+                                     stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL),
+            "floor": subprocess.Popen([executable("quadcopter_sim_ros_floor"), "__ns:=/" + FLOOR_NS, "__name:=sim",
+                                       "/tf:=/%s/tf" % FLOOR_NS, "/clock:=/%s/clock" % FLOOR_NS],
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL),
+        }
+        topics = {
+            "node": ["/%s/%s" % (NS, t) for t in ("odom", "imu", "rotor_speeds")] + ["/tf"] + (["/clock"] if clock else []),
+            "floor": ["/%s/%s" % (FLOOR_NS, t) for t in ("odom", "imu", "rotor_speeds", "tf")] +
+                     (["/%s/clock" % FLOOR_NS] if clock else []),
+        }
+        relays = []
+        lateness = {"node": {}, "floor": {}}
+        try:
+            for who, names in topics.items():
+                for i, topic in enumerate(names):
+                    relays.append(subprocess.Popen(
+                        [roslib.packages.find_node("topic_tools", "relay")[0], topic, "/relayed" + topic,
+                         "__name:=relay_%s_%d" % (who, i)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+            rospy.init_node("floor_benchmark", anonymous=True, disable_signals=True)
+
+            def on_diagnostics(msg):
+                for status in msg.status:
+                    who = {"quadcopter_sim": "node", FLOOR_HARDWARE_ID: "floor"}.get(status.hardware_id)
+                    if who:
+                        lateness[who].update({v.key: float(v.value) for v in status.values
+                                              if v.key.startswith("publication") or v.key == "schedule resets"})
+            diagnostics = rospy.Subscriber("/diagnostics", DiagnosticArray, on_diagnostics)
+            time.sleep(3.0)  # start-up and connections
+            for who, p in processes.items():
+                if p.poll() is not None:
+                    raise RuntimeError("%s exited at start (status %s)" % (who, p.returncode))
+            c0 = {who: cpu_seconds_precise(p.pid) for who, p in processes.items()}
+            t0 = time.time()
+            time.sleep(duration)
+            c1 = {who: cpu_seconds_precise(p.pid) for who, p in processes.items()}
+            t1 = time.time()
+            time.sleep(1.0)  # one more diagnostics update
+            diagnostics.unregister()
+        finally:
+            for p in relays:
+                stop(p)
+            for p in processes.values():
+                stop(p)
+    cpu = {who: 100.0 * (c1[who] - c0[who]) / (t1 - t0) for who in processes}
+    return {"cpu": cpu, "lateness": lateness}
+
+
+def floor_main(args):
+    med = statistics.median
+    rates = "physics 1 kHz, odom 100 Hz, imu 200 Hz, tf 100 Hz, rotor_speeds 100 Hz%s" % (
+        ", /clock 1 kHz" if args.clock else "")
+    print("node against its ROS floor: real time, %s; every topic read by topic_tools relay; "
+          "both at once, %d runs of %g s" % (rates, args.runs, args.duration))
+    print("machine: %d CPUs; load average at start: %s" % (os.cpu_count(), open("/proc/loadavg").read().strip()))
+    header = "%-6s %10s %10s %7s %18s %18s %14s" % ("run", "node CPU", "floor CPU", "ratio", "node late p50/p99",
+                                                    "floor late p50/p99", "resets n/f")
+    print(header)
+    print("-" * len(header))
+    rows = []
+    for r in range(args.runs):
+        out = subprocess.check_output([sys.executable, os.path.abspath(__file__), "--duration", str(args.duration),
+                                       "--child", "floor", "clock" if args.clock else "noclock"],
+                                      universal_newlines=True)
+        result = json.loads(out.strip().splitlines()[-1])
+        cpu, late = result["cpu"], result["lateness"]
+        row = {
+            "node": cpu["node"], "floor": cpu["floor"],
+            "ratio": cpu["node"] / cpu["floor"] if cpu["floor"] > 0 else float("nan"),
+            "node50": late["node"].get("publication lateness p50 [us]", float("nan")),
+            "node99": late["node"].get("publication lateness p99 [us]", float("nan")),
+            "floor50": late["floor"].get("publication lateness p50 [us]", float("nan")),
+            "floor99": late["floor"].get("publication lateness p99 [us]", float("nan")),
+            "node_count": late["node"].get("publications timed", 0),
+            "floor_count": late["floor"].get("publications timed", 0),
+            "resets": "%d/%d" % (late["node"].get("schedule resets", -1), late["floor"].get("schedule resets", -1)),
+        }
+        rows.append(row)
+        print("%-6d %8.2f %% %8.2f %% %7.3f %8.0f/%-6.0f us %8.0f/%-6.0f us %14s" %
+              (r + 1, row["node"], row["floor"], row["ratio"], row["node50"], row["node99"], row["floor50"],
+               row["floor99"], row["resets"]))
+        sys.stdout.flush()
+    m = {k: med([row[k] for row in rows]) for k in ("node", "floor", "ratio", "node50", "node99", "floor50", "floor99")}
+    print("-" * len(header))
+    print("%-6s %8.2f %% %8.2f %% %7.3f %8.0f/%-6.0f us %8.0f/%-6.0f us" %
+          ("median", m["node"], m["floor"], m["ratio"], m["node50"], m["node99"], m["floor50"], m["floor99"]))
+    print("publications timed in the last run (node / floor): %d / %d" % (rows[-1]["node_count"],
+                                                                          rows[-1]["floor_count"]))
+    print("load average at the end: %s" % open("/proc/loadavg").read().strip())
+    print("\nSUMMARY")
+    print("  CPU node / ROS floor (median ratio)   %.3f   target <= 1.10   %s" %
+          (m["ratio"], "MET" if m["ratio"] <= 1.10 else "MISS"))
+
+
 def latency_run(duration, nodelets, workdir):
     """S' - S in physics periods for every command of the controller (see the docstring)."""
     config = os.path.join(workdir, "latency.yaml")
@@ -245,7 +381,9 @@ def child(args, *extra):
 
 def run_child(args):
     kind = args.child[0]
-    if kind == "realtime":
+    if kind == "floor":
+        result = floor_run(args.duration, args.child[1] == "clock")
+    elif kind == "realtime":
         result = real_time_run(args.duration, args.child[1] in ("subscribed", "relays"), args.child[1] == "relays")
     else:
         result = latency_run(args.latency_duration, args.child[1] == "nodelets", tempfile.mkdtemp())
@@ -258,10 +396,16 @@ def main():
     parser.add_argument("--duration", type=float, default=30.0, help="wall seconds of each real-time run")
     parser.add_argument("--latency-duration", type=float, default=15.0)
     parser.add_argument("--runs", type=int, default=3)
+    parser.add_argument("--floor", action="store_true",
+                        help="only the node against its ROS floor (benchmark/ros_floor.cpp), both at once")
+    parser.add_argument("--clock", action="store_true", help="with --floor: both publish /clock (publish_clock)")
     parser.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
         run_child(args)
+        return
+    if args.floor:
+        floor_main(args)
         return
     workdir = tempfile.mkdtemp(prefix="quadcopter_sim_bench_")
     print("load average at start: %s" % open("/proc/loadavg").read().strip())
