@@ -303,12 +303,17 @@ def floor_main(args):
     print("-" * len(header))
     print("%-6s %8.2f %% %8.2f %% %7.3f %8.0f/%-6.0f us %8.0f/%-6.0f us" %
           ("median", m["node"], m["floor"], m["ratio"], m["node50"], m["node99"], m["floor50"], m["floor99"]))
+    pooled = sum(row["node"] for row in rows) / sum(row["floor"] for row in rows)
+    print("%-6s %20s %7.3f   (CPU of every run summed, node / floor)" % ("pooled", "", pooled))
     print("publications timed in the last run (node / floor): %d / %d" % (rows[-1]["node_count"],
                                                                           rows[-1]["floor_count"]))
     print("load average at the end: %s" % open("/proc/loadavg").read().strip())
     print("\nSUMMARY")
-    print("  CPU node / ROS floor (median ratio)   %.3f   target <= 1.10   %s" %
-          (m["ratio"], "MET" if m["ratio"] <= 1.10 else "MISS"))
+    print("  CPU node / ROS floor (median ratio)   %.3f   target <= 1.10   %s   (pooled %.3f; node %.2f %%, "
+          "floor %.2f %% of one core)" % (m["ratio"], "MET" if m["ratio"] <= 1.10 else "MISS", pooled, m["node"],
+                                         m["floor"]))
+    print("  publication lateness p50 / p99        node %.0f / %.0f us, floor %.0f / %.0f us" %
+          (m["node50"], m["node99"], m["floor50"], m["floor99"]))
 
 
 def latency_run(duration, nodelets, workdir):
