@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <mutex>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -173,18 +174,19 @@ TEST_F(NodeTest, FallMatchesTheAnalyticSolution)
   // The accelerometer of a falling body reads only the drag: R^T (a + g e_z) = -A v / m,
   // checked on every IMU sample that has an odom message of the same stamp.
   ASSERT_FALSE(imu_.empty());
-  std::size_t matched = 0;
+  // Stamps, not messages: a latched message can arrive twice (on connecting and live).
+  std::set<ros::Time> matched;
   for (std::size_t i = 0, j = 0; i < imu_.size(); ++i)
   {
     while (j + 1 < odom_.size() && odom_[j].header.stamp < imu_[i].header.stamp)
       ++j;
     if (odom_[j].header.stamp != imu_[i].header.stamp)
       continue;
-    ++matched;
+    matched.insert(imu_[i].header.stamp);
     ASSERT_NEAR(imu_[i].linear_acceleration.z, -A * odom_[j].twist.twist.linear.z / m, kImuTolerance);
     ASSERT_NEAR(imu_[i].linear_acceleration.x, 0.0, kImuTolerance);
   }
-  ASSERT_GT(matched, 0u) << "no IMU sample has an odom message of the same stamp: nothing was checked";
+  ASSERT_FALSE(matched.empty()) << "no IMU sample has an odom message of the same stamp: nothing was checked";
   // When every odom step is also an IMU step (whole numbers of physics steps per output,
   // the odom period a multiple of the IMU's), every odom message within the IMU
   // samples' span has its sample.
@@ -193,10 +195,11 @@ TEST_F(NodeTest, FallMatchesTheAnalyticSolution)
   if (steps_per_odom == std::round(steps_per_odom) && steps_per_imu == std::round(steps_per_imu) &&
       std::fmod(steps_per_odom, steps_per_imu) == 0.0)
   {
-    std::size_t within = 0;
+    std::set<ros::Time> within;
     for (const auto& o : odom_)
-      within += o.header.stamp >= imu_.front().header.stamp && o.header.stamp <= imu_.back().header.stamp;
-    EXPECT_EQ(matched, within) << "odom messages without the IMU sample of the same stamp";
+      if (o.header.stamp >= imu_.front().header.stamp && o.header.stamp <= imu_.back().header.stamp)
+        within.insert(o.header.stamp);
+    EXPECT_EQ(matched.size(), within.size()) << "odom messages without the IMU sample of the same stamp";
   }
   if (A == 0)
   {
