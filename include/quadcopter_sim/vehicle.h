@@ -32,9 +32,9 @@ struct VehicleLimits
   /// Largest |position| [m]. 100 km: far beyond any flight the model is meant for,
   /// and where a double still resolves 1.5e-11 m.
   double max_position = 1e5;
-  /// Largest |velocity| [m/s]. Table 1's vehicle flies at most ~48 m/s (full thrust
-  /// against drag) and falls at 18 m/s; 1 km/s (Mach 3) leaves room for any vehicle
-  /// and for external forces.
+  /// Largest |velocity| [m/s]. Table 1's vehicle reaches at most ~66 m/s (upside
+  /// down at full thrust, with gravity, against drag) and falls at 18 m/s; 1 km/s
+  /// (Mach 3) leaves room for any vehicle and for external forces.
   double max_velocity = 1e3;
   /// Largest |nu| [rad/s]. The model has no rotational damping, so sustained full
   /// differential thrust can spin Table 1's vehicle up to this in ~7 s (138 rad/s^2
