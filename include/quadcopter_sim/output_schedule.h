@@ -140,6 +140,8 @@ class OutputSchedule
   double rate_[kOutputStreamCount] = { 100.0, 200.0, 100.0, 100.0, 100.0, 20.0, 1000.0 };
   /// rate / physics_rate of each stream: the same double isDue() computes, made once.
   double ratio_[kOutputStreamCount] = { 0.1, 0.2, 0.1, 0.1, 0.1, 0.02, 1.0 };
+  /// physics_rate / rate: nextOutputStep()'s estimate without a division.
+  double steps_per_output_[kOutputStreamCount] = { 10.0, 5.0, 10.0, 10.0, 10.0, 50.0, 1.0 };
   bool enabled_[kOutputStreamCount] = {};
 };
 

@@ -231,6 +231,12 @@ class Vehicle
   /// The answer setState() would give, without applying or counting anything.
   InputResult checkState(const StateRequest& request) const;
 
+  /// Replaces the world-frame velocity only [m/s], e.g. a contact response of a swarm
+  /// (an elastic push); position, attitude, rates, rotor speeds, the command and the
+  /// watchdog are kept. Rejected (counted as a state request) when non-finite or
+  /// beyond limits.max_velocity.
+  InputResult setVelocity(const Eigen::Vector3d& velocity);
+
   /// Back to the initial state, command and wind, no wrench, the watchdog restarted,
   /// and the noise models re-seeded (the same samples as from the start). Simulated
   /// time and the step count keep running (a clock going back would make tf buffers

@@ -18,15 +18,15 @@ std::string show(double value)
   return out.str();
 }
 
-/// The first step n > `step` at which a stream of `ratio` is due: the first n with
+/// The first step n > `step` at which a stream of `ratio` (= 1 / `steps_per_output`) is due: the first n with
 /// outputIndex(n) > outputIndex(step) (the index never decreases, so the steps before
 /// it are not due). Estimated from the ratio and corrected by the exact test, so the
 /// answer is the exact test's whatever the rounding of the estimate.
-std::uint64_t nextDueStep(std::uint64_t step, double ratio)
+std::uint64_t nextDueStep(std::uint64_t step, double ratio, double steps_per_output)
 {
   using schedule_detail::outputIndex;
   const std::uint64_t wanted = outputIndex(step, ratio) + 1;
-  const double estimate = std::ceil((static_cast<double>(wanted) - 1e-9) / ratio);
+  const double estimate = std::ceil((static_cast<double>(wanted) - 1e-9) * steps_per_output);
   std::uint64_t n = std::max<std::uint64_t>(step + 1, estimate > 0.0 ? static_cast<std::uint64_t>(estimate) : 0);
   while (n > step + 1 && outputIndex(n - 1, ratio) >= wanted)
     --n;
@@ -151,6 +151,7 @@ OutputSchedule::OutputSchedule(const OutputRates& rates) : rates_(rates)
   {
     rate_[i] = rate[i];
     ratio_[i] = rate[i] / rates.physics_rate;  // the division isDue() makes
+    steps_per_output_[i] = rates.physics_rate / rate[i];
     enabled_[i] = enabled[i];
   }
 }
@@ -184,7 +185,7 @@ std::uint64_t OutputSchedule::nextOutputStep(std::uint64_t step) const
   for (int i = 0; i < kOutputStreamCount; ++i)
   {
     if (enabled_[i])
-      next = std::min(next, nextDueStep(step, ratio_[i]));
+      next = std::min(next, nextDueStep(step, ratio_[i], steps_per_output_[i]));
   }
   return next;
 }

@@ -327,6 +327,25 @@ InputResult Vehicle::setState(const StateRequest& request)
   return result(InputStatus::kAccepted);
 }
 
+InputResult Vehicle::setVelocity(const Eigen::Vector3d& velocity)
+{
+  if (!velocity.allFinite())
+    return reject("the velocity must be finite (got " + show(velocity) + " m/s)", &counters_.rejected_state_requests);
+  const std::string too_fast =
+      beyond("velocity", velocity.stableNorm(), "max_velocity", config_.limits.max_velocity, "m/s");
+  if (!too_fast.empty())
+    return reject(too_fast, &counters_.rejected_state_requests);
+  State state = simulator_.state();
+  state.velocity = velocity;
+  if (!simulator_.setState(state))
+  {
+    // Unreachable: the state was the simulator's own, and the velocity is finite.
+    ++counters_.rejected_state_requests;
+    return result(InputStatus::kRejected, "rejected by the simulator");
+  }
+  return result(InputStatus::kAccepted);
+}
+
 InputResult Vehicle::reset()
 {
   // Simulated time keeps running (see the header).

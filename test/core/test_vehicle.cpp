@@ -470,6 +470,36 @@ TEST(VehicleSetState, AcceptedReplacesStateAndCommand)
   EXPECT_EQ(v.commandAge(), 0.0);
 }
 
+TEST(VehicleSetState, SetVelocityKeepsEverythingElse)
+{
+  VehicleConfig config = flyingConfig();
+  config.command_timeout = 0.5;
+  Vehicle v(config);
+  for (int k = 0; k < 100; ++k)
+    v.step();
+  const State before = v.state();
+  const double age = v.commandAge();
+  const VehicleCounters counted = v.counters();
+  const Eigen::Vector3d pushed(-3.0, 1.0, 0.5);
+  const InputResult r = v.setVelocity(pushed);
+  EXPECT_EQ(r.status, InputStatus::kAccepted);
+  EXPECT_TRUE(r.reason.empty());
+  EXPECT_EQ(v.state().velocity, pushed);
+  EXPECT_EQ(v.state().position, before.position);
+  EXPECT_EQ(v.state().body_rates, before.body_rates);
+  EXPECT_EQ(v.state().rotor_speeds, before.rotor_speeds);
+  EXPECT_NEAR((v.state().orientation.coeffs() - before.orientation.coeffs()).norm(), 0.0, kRoundOff);
+  EXPECT_EQ(v.commandAge(), age) << "the watchdog is not restarted";
+  EXPECT_EQ(v.counters().accepted_commands, counted.accepted_commands);
+
+  EXPECT_EQ(v.setVelocity(Eigen::Vector3d(0.0, 2e3, 0.0)).reason,
+            "rejected: |velocity| = 2000 m/s exceeds limits/max_velocity = 1000 m/s");
+  EXPECT_EQ(v.setVelocity(Eigen::Vector3d(kNaN, 0.0, 0.0)).reason,
+            "rejected: the velocity must be finite (got [nan, 0, 0] m/s)");
+  EXPECT_EQ(v.state().velocity, pushed) << "nothing changed";
+  EXPECT_EQ(v.counters().rejected_state_requests, 2u);
+}
+
 TEST(VehicleReset, ReproducesTheSamplesOfTheStart)
 {
   VehicleConfig config = flyingConfig();
