@@ -406,15 +406,51 @@ BENCHMARK(BM_VehicleStep);
 BENCHMARK(BM_VehicleStepSample);
 BENCHMARK(BM_VehicleFleetStepSample)->Arg(1000);
 
-/// `--profile <ne|ne_lag_imu|el> <steps>`: only runs that many steps of one
-/// configuration, without the benchmark library's timing loop, so that an instruction
-/// count (valgrind --tool=callgrind) divided by the steps is repeatable.
+/// `--profile <ne|ne_imu|ne_lag_imu|el|vehicle|vehicle_sample> <steps>`: only runs that
+/// many steps of one configuration, without the benchmark library's timing loop, so
+/// that an instruction count (valgrind --tool=callgrind) divided by the steps is
+/// repeatable. vehicle and vehicle_sample are BM_VehicleStep and BM_VehicleStepSample
+/// (their bases: ne and ne_imu).
 int profile(const std::string& which, long steps)
 {
+  if (which == "vehicle" || which == "vehicle_sample")
+  {
+    const bool sample = which == "vehicle_sample";
+    const VehicleConfig config = flyingVehicle(sample);
+    Vehicle vehicle(config);
+    const double hover = config.params.hoverRotorSpeed();
+    const Eigen::Vector4d command(hover + 2.0, hover - 1.0, hover + 1.5, hover - 0.5);
+    const quadcopter_sim::StateRequest restart = requestOf(config.initial_state);
+    vehicle.setCommand(command);
+    VehicleSample out;
+    double sink = 0.0;
+    std::uint64_t next_output = vehicle.schedule().nextOutputStep(vehicle.stepCount());
+    for (long n = 1; n <= steps; ++n)
+    {
+      vehicle.step();
+      if (sample && vehicle.stepCount() == next_output)
+      {
+        vehicle.sampleDue(&out);
+        sink += out.has_imu ? out.imu.angular_velocity.x() : 0.0;
+        next_output = vehicle.schedule().nextOutputStep(next_output);
+      }
+      if (n % static_cast<long>(kRestartEvery) == 0)
+      {
+        vehicle.setState(restart);
+        vehicle.setCommand(command);
+      }
+    }
+    std::printf("%ld steps of %s; z = %.17g (%g)\n", steps, which.c_str(), vehicle.state().position.z(), sink);
+    return 0;
+  }
   Config c;
   if (which == "ne_lag_imu")
   {
     c.motor_time_constant = 0.02;
+    c.imu = true;
+  }
+  else if (which == "ne_imu")
+  {
     c.imu = true;
   }
   else if (which == "el")
@@ -423,7 +459,7 @@ int profile(const std::string& which, long steps)
   }
   else if (which != "ne")
   {
-    std::fprintf(stderr, "--profile: ne, ne_lag_imu or el\n");
+    std::fprintf(stderr, "--profile: ne, ne_imu, ne_lag_imu, el, vehicle or vehicle_sample\n");
     return 2;
   }
   Parameters params;

@@ -4,7 +4,7 @@
 // and the swarm publish the same messages at the same simulated times. ROS-free.
 #pragma once
 
-#include <cmath>
+#include <cmath>  // users of the schedule have long had std::floor etc. from here
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -18,10 +18,11 @@ namespace schedule_detail
 /// The number of outputs of a stream with rate / physics_rate = `ratio` that fall at or
 /// before step `step` (not counting the one at step 0): floor(step * ratio + 1e-9). The
 /// 1e-9 keeps a product such as 5 * 0.2 that rounds to just below an integer on the
-/// right side.
+/// right side. The argument is never negative, so the conversion's truncation is the
+/// floor (and, without SSE4.1 in the portable build, costs no call of std::floor).
 inline std::uint64_t outputIndex(std::uint64_t step, double ratio)
 {
-  return static_cast<std::uint64_t>(std::floor(static_cast<double>(step) * ratio + 1e-9));
+  return static_cast<std::uint64_t>(static_cast<double>(step) * ratio + 1e-9);
 }
 /// isDue() with the ratio rate / physics_rate given.
 inline bool isDueAtRatio(std::uint64_t step, double ratio)

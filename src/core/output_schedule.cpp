@@ -26,7 +26,8 @@ std::uint64_t nextDueStep(std::uint64_t step, double ratio, double steps_per_out
 {
   using schedule_detail::outputIndex;
   const std::uint64_t wanted = outputIndex(step, ratio) + 1;
-  const double estimate = std::ceil((static_cast<double>(wanted) - 1e-9) * steps_per_output);
+  // Truncated (the loops below move it by a step or two where needed).
+  const double estimate = (static_cast<double>(wanted) - 1e-9) * steps_per_output;
   std::uint64_t n = std::max<std::uint64_t>(step + 1, estimate > 0.0 ? static_cast<std::uint64_t>(estimate) : 0);
   while (n > step + 1 && outputIndex(n - 1, ratio) >= wanted)
     --n;

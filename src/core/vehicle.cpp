@@ -399,7 +399,8 @@ StepEvents Vehicle::step()
     simulator_.setCommand(Eigen::Vector4d::Zero());
     events.command_timeout = true;
   }
-  updateDisturbance();
+  if (disturbance_dirty_ || wrench_.active)  // else the simulator's disturbance is current
+    updateDisturbance();
   simulator_.step();
   if (simulator_.numericalFailures() != reported_numerical_failures_)
   {
