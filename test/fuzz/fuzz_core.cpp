@@ -9,8 +9,18 @@
 //  - after every call the state is finite, its quaternion has unit norm, the rotor
 //    speeds are in [0, max_rotor_speed], the time is finite, and
 //  - setCommand / setDisturbance / setState accept exactly what their contracts
-//    say and change nothing when they refuse.
+//    say and change nothing when they refuse;
+// then the same vehicle as a Vehicle (the per-vehicle unit), with fuzzed limits and
+// inputs (commands, wind, wrenches in named frames, set_state, set_velocity, reset,
+// the noise switch, steps and samples):
+//  - the constructor throws exactly when VehicleConfig::validate() finds a problem;
+//  - every answer is labelled: accepted with an empty reason, clamped with one that
+//    starts "clamped: ", rejected with one that starts "rejected: ", and a rejection
+//    changes neither the state, the command nor the wind;
+//  - an accepted set_state or set_velocity is within the limits, and the state is
+//    always finite with a unit quaternion.
 // A violation aborts (libFuzzer then saves the input as a crash).
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -18,11 +28,13 @@
 #include <limits>
 #include <memory>
 #include <stdexcept>
+#include <string>
 
 #include <fuzzer/FuzzedDataProvider.h>
 
 #include "quadcopter_sim/rotation.h"
 #include "quadcopter_sim/simulator.h"
+#include "quadcopter_sim/vehicle.h"
 
 namespace qs = quadcopter_sim;
 
@@ -102,6 +114,158 @@ void checkState(const qs::Simulator& sim, bool stepped)
   require(std::isfinite(sim.time()), "time not finite");
   if (stepped && sim.parameters().ground_enabled)
     require(s.position.z() >= sim.parameters().ground_height, "below the ground plane after a step");
+}
+
+bool startsWith(const std::string& text, const char* prefix)
+{
+  return text.rfind(prefix, 0) == 0;
+}
+
+/// The labelling of every answer of a Vehicle.
+void checkAnswer(const qs::InputResult& r)
+{
+  switch (r.status)
+  {
+    case qs::InputStatus::kAccepted:
+      require(r.reason.empty(), "an accepted input has a reason");
+      break;
+    case qs::InputStatus::kClamped:
+      require(startsWith(r.reason, "clamped: "), "a clamped input's reason does not say so");
+      break;
+    case qs::InputStatus::kRejected:
+      require(startsWith(r.reason, "rejected: "), "a rejected input's reason does not say so");
+      break;
+  }
+}
+
+bool within(const qs::State& s, const qs::VehicleLimits& l)
+{
+  return s.position.stableNorm() <= l.max_position && s.velocity.stableNorm() <= l.max_velocity * (1.0 + 1e-12) &&
+         s.body_rates.stableNorm() <= l.max_body_rate;
+}
+
+/// The same vehicle as a Vehicle, driven by the rest of the input.
+void fuzzVehicle(FuzzedDataProvider& in, const qs::Parameters& p, const qs::SimulatorOptions& options)
+{
+  qs::VehicleConfig config;
+  config.params = p;
+  config.options = options;
+  config.outputs.physics_rate = 1.0 / options.time_step;
+  config.outputs.odom = std::min(100.0, config.outputs.physics_rate);
+  config.outputs.imu = std::min(200.0, config.outputs.physics_rate);
+  config.outputs.tf = config.outputs.rotor_speeds = config.outputs.odom;
+  config.outputs.odometry_sensor = config.outputs.odom;
+  config.outputs.markers = std::min(20.0, config.outputs.physics_rate);
+  config.outputs.clock = config.outputs.physics_rate;
+  config.initial_state.position.z() = p.ground_enabled ? p.ground_height : 0.0;
+  config.command_timeout = in.ConsumeBool() ? 0.0 : value(in, 0.1);
+  config.wrench_duration = in.ConsumeBool() ? 0.0 : value(in, 0.1);
+  config.seed = in.ConsumeIntegral<std::uint64_t>();
+  if (in.ConsumeBool())
+  {
+    config.imu_noise.gyroscope.noise_density.setConstant(8.727e-5);
+    config.imu_noise.accelerometer.bias_random_walk.setConstant(2.0e-4);
+    config.odometry_noise.position_noise.setConstant(1e-3);
+  }
+  if (in.ConsumeBool())
+  {
+    config.limits.max_position = value(in, 1e5);
+    config.limits.max_velocity = value(in, 1e3);
+    config.limits.max_body_rate = value(in, 1e3);
+    config.limits.max_wind = value(in, 200.0);
+    config.limits.max_external_force = value(in, 1e4);
+    config.limits.max_external_torque = value(in, 1e3);
+  }
+  const bool valid = config.validate().empty();
+  std::unique_ptr<qs::Vehicle> owner;
+  try
+  {
+    owner = std::make_unique<qs::Vehicle>(config);
+  }
+  catch (const std::invalid_argument&)
+  {
+    require(!valid, "a valid vehicle configuration was rejected");
+    return;
+  }
+  require(valid, "an invalid vehicle configuration was accepted");
+  qs::Vehicle& v = *owner;
+  const double hover = p.hoverRotorSpeed();
+  const char* frames[] = { "", "world", "base_link", "map" };
+  qs::VehicleSample sample;
+  const int rounds = in.ConsumeIntegralInRange<int>(1, 64);
+  for (int round = 0; round < rounds && in.remaining_bytes() > 0; ++round)
+  {
+    const qs::State before = v.state();
+    const Eigen::Vector4d command = v.command();
+    const Eigen::Vector3d wind = v.wind();
+    qs::InputResult r;
+    bool input = true;
+    switch (in.ConsumeIntegralInRange<int>(0, 7))
+    {
+      case 0:
+        r = v.setCommand(in.ConsumeBool() ? Eigen::Vector4d::Constant(hover * value(in, 1.0))
+                                          : vector4(in, std::isfinite(hover) ? hover : 1.0));
+        break;
+      case 1:
+        r = v.setWind(vector3(in, 3.0), frames[in.ConsumeIntegralInRange<int>(0, 3)]);
+        break;
+      case 2:
+        r = v.applyWrench(vector3(in, 1.0), vector3(in, 0.01),
+                          std::string(frames[in.ConsumeIntegralInRange<int>(0, 3)]));
+        break;
+      case 3:
+      {
+        qs::StateRequest s;
+        s.position = vector3(in, 1.0);
+        s.orientation = in.ConsumeBool()
+                            ? qs::quaternionFromEuler(vector3(in, 1.0))
+                            : Eigen::Quaterniond(value(in, 0.5), value(in, 0.5), value(in, 0.5), value(in, 0.5));
+        s.body_velocity = vector3(in, 1.0);
+        s.body_rates = vector3(in, 1.0);
+        s.rotor_speeds = vector4(in, std::isfinite(hover) ? hover : 1.0);
+        r = v.setState(s);
+        require(r.status != qs::InputStatus::kClamped, "a state request was clamped");
+        if (r.applied())
+          require(within(v.state(), config.limits), "an accepted state is beyond the limits");
+        break;
+      }
+      case 4:
+        r = v.setVelocity(vector3(in, 3.0));
+        require(r.status != qs::InputStatus::kClamped, "a velocity was clamped");
+        if (r.applied())
+          require(v.state().velocity.stableNorm() <= config.limits.max_velocity, "an accepted velocity is too fast");
+        break;
+      case 5:
+        r = v.reset();
+        require(r.status == qs::InputStatus::kAccepted, "a reset was not accepted");
+        break;
+      case 6:
+        input = false;
+        v.setNoiseEnabled(in.ConsumeBool());
+        v.sampleDue(&sample);
+        require(sample.state.isValid(), "a sample's state is not valid");
+        break;
+      default:
+      {
+        input = false;
+        const int steps = in.ConsumeIntegralInRange<int>(1, 500);
+        for (int i = 0; i < steps; ++i)
+        {
+          v.step();
+          require(v.state().isValid(), "a vehicle step left an invalid state");
+        }
+        require(!v.outOfBounds() || !v.boundExcursion().empty(), "out of bounds without a reported excursion");
+        break;
+      }
+    }
+    if (!input)
+      continue;
+    checkAnswer(r);
+    if (!r.applied())
+      require(same(v.state(), before) && v.command() == command && v.wind() == wind,
+              "a rejected input changed the vehicle");
+    require(v.state().isValid(), "an input left an invalid state");
+  }
 }
 }  // namespace
 
@@ -250,5 +414,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       }
     }
   }
+  fuzzVehicle(in, p, options);
   return 0;
 }
