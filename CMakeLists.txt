@@ -6,9 +6,12 @@ project(quadcopter_sim)
 #catkin_lint: ignore uninstalled_script
 
 # Optimised by default: a simulator built without optimisation is ten times slower.
+# Only when no build type is given, and only for this package's targets (directory
+# scope, not the cache): under catkin_make every package of the workspace shares one
+# CMake cache, and the build type chosen for the workspace stays as it is.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-  #catkin_lint: ignore_once global_var_collision
-  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+  message(STATUS "${PROJECT_NAME}: no CMAKE_BUILD_TYPE given; its targets are built with -O3 -DNDEBUG (as Release)")
+  add_compile_options(-O3 -DNDEBUG)
 endif()
 
 set(CMAKE_CXX_STANDARD 17)
@@ -35,7 +38,9 @@ if(${PROJECT_NAME}_SANITIZE)
 endif()
 
 find_package(catkin REQUIRED COMPONENTS
+  diagnostic_msgs
   diagnostic_updater
+  dynamic_reconfigure
   geometry_msgs
   message_generation
   nav_msgs
@@ -54,17 +59,43 @@ find_package(catkin REQUIRED COMPONENTS
 )
 find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
+# yaml-cpp's CMake config names an imported target only; catkin_package() exports a
+# DEPENDS entry through <name>_INCLUDE_DIRS and <name>_LIBRARIES, so give it the file.
+find_library(yaml-cpp_LIBRARIES NAMES yaml-cpp REQUIRED)
+set(yaml-cpp_INCLUDE_DIRS ${YAML_CPP_INCLUDE_DIR})
 find_package(Boost REQUIRED COMPONENTS program_options)
 
-add_message_files(FILES RotorSpeeds.msg)
+add_message_files(FILES AttitudeTarget.msg RotorSpeeds.msg)
 add_service_files(FILES SetState.srv)
 generate_messages(DEPENDENCIES geometry_msgs std_msgs)
+# Run-time knobs; their defaults come from config/*.yaml (the parameter tables).
+generate_dynamic_reconfigure_options(cfg/SimulatorReconfigure.cfg cfg/ControllerReconfigure.cfg)
 
+# Everything the installed headers and libraries need (include/quadcopter_sim/ros/*.h:
+# diagnostic_updater and its messages, the message packages, rosbag for bag_writer.h,
+# tf2_ros and tf2_msgs, yaml-cpp for the offline library), so a package that uses them
+# needs only find_package(catkin REQUIRED COMPONENTS quadcopter_sim).
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ${PROJECT_NAME}_core ${PROJECT_NAME}_offline ${PROJECT_NAME}_ros
-  CATKIN_DEPENDS diagnostic_updater geometry_msgs message_runtime nav_msgs nodelet roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2_ros visualization_msgs
-  DEPENDS EIGEN3
+  CATKIN_DEPENDS
+    diagnostic_msgs
+    diagnostic_updater
+    dynamic_reconfigure
+    geometry_msgs
+    message_runtime
+    nav_msgs
+    nodelet
+    rosbag
+    roscpp
+    rosgraph_msgs
+    sensor_msgs
+    std_msgs
+    std_srvs
+    tf2_msgs
+    tf2_ros
+    visualization_msgs
+  DEPENDS EIGEN3 yaml-cpp
 )
 
 include_directories(include)
@@ -74,6 +105,7 @@ include_directories(SYSTEM ${EIGEN3_INCLUDE_DIRS} ${catkin_INCLUDE_DIRS})
 # The ROS-free physics core: Eigen and the standard library only.
 add_library(${PROJECT_NAME}_core
   src/core/controller.cpp
+  src/core/flight_controller.cpp
   src/core/imu_model.cpp
   src/core/output_schedule.cpp
   src/core/parameters.cpp
@@ -89,10 +121,13 @@ add_library(${PROJECT_NAME}_core
 add_library(${PROJECT_NAME}_ros
   src/ros/controller_config.cpp
   src/ros/controller_node.cpp
+  src/ros/controller_reconfigure.cpp
   src/ros/conversions.cpp
   src/ros/markers.cpp
+  src/ros/parameter_table.cpp
   src/ros/simulator_config.cpp
   src/ros/simulator_node.cpp
+  src/ros/simulator_reconfigure.cpp
 )
 target_link_libraries(${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES})
 add_dependencies(${PROJECT_NAME}_ros ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
@@ -125,8 +160,12 @@ add_executable(${PROJECT_NAME}_offline_tool src/ros/offline_main.cpp)
 set_target_properties(${PROJECT_NAME}_offline_tool PROPERTIES OUTPUT_NAME ${PROJECT_NAME}_offline)
 target_link_libraries(${PROJECT_NAME}_offline_tool ${PROJECT_NAME}_offline ${catkin_LIBRARIES} ${Boost_LIBRARIES})
 
+# The README's parameter tables, written from the code's tables.
+add_executable(${PROJECT_NAME}_parameter_docs src/ros/parameter_docs_main.cpp)
+target_link_libraries(${PROJECT_NAME}_parameter_docs ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
+
 # ---------------------------------------------------------------------------
-install(TARGETS ${PROJECT_NAME}_controller ${PROJECT_NAME}_core ${PROJECT_NAME}_node ${PROJECT_NAME}_nodelets ${PROJECT_NAME}_offline ${PROJECT_NAME}_offline_tool ${PROJECT_NAME}_ros
+install(TARGETS ${PROJECT_NAME}_controller ${PROJECT_NAME}_parameter_docs ${PROJECT_NAME}_core ${PROJECT_NAME}_node ${PROJECT_NAME}_nodelets ${PROJECT_NAME}_offline ${PROJECT_NAME}_offline_tool ${PROJECT_NAME}_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
@@ -165,6 +204,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_simulator.cpp
     test/core/test_euler_lagrange.cpp
     test/core/test_controller.cpp
+    test/core/test_flight_controller.cpp
     test/core/test_imu_model.cpp
     test/core/test_output_schedule.cpp
     test/core/test_vehicle.cpp
@@ -180,6 +220,8 @@ if(CATKIN_ENABLE_TESTING)
     test/ros/test_conversions.cpp
     test/ros/test_lateness.cpp
     test/ros/test_markers.cpp
+    test/ros/test_parameter_table.cpp
+    test/ros/test_reconfigure.cpp
     test/ros/test_simulator_config.cpp
     test/ros/test_offline_units.cpp
   )
@@ -188,9 +230,7 @@ if(CATKIN_ENABLE_TESTING)
 
   # The node, through rostest.
   find_package(rostest REQUIRED)
-  find_package(diagnostic_msgs REQUIRED)
   add_executable(test_node_behaviour EXCLUDE_FROM_ALL test/ros/test_node_behaviour.cpp)
-  target_include_directories(test_node_behaviour SYSTEM PRIVATE ${diagnostic_msgs_INCLUDE_DIRS})
   target_link_libraries(test_node_behaviour ${PROJECT_NAME}_ros ${catkin_LIBRARIES} ${GTEST_LIBRARIES})
   add_dependencies(test_node_behaviour ${PROJECT_NAME}_node)
   add_dependencies(tests test_node_behaviour)
@@ -225,10 +265,11 @@ if(CATKIN_ENABLE_TESTING)
     ${${PROJECT_NAME}_EXPORTED_TARGETS})
   add_dependencies(tests test_lockstep_offline)
   add_rostest(test/ros/bad_parameters.test DEPENDENCIES ${PROJECT_NAME}_node)
+  add_rostest(test/ros/defaults.test DEPENDENCIES ${PROJECT_NAME}_node)
+  add_rostest(test/ros/reconfigure.test DEPENDENCIES ${PROJECT_NAME}_node ${PROJECT_NAME}_controller)
   # Reliability: a flood of commands, diagnostics, bad service requests, a soak run
   # (docs/reliability.md).
   add_executable(test_reliability EXCLUDE_FROM_ALL test/ros/test_reliability.cpp)
-  target_include_directories(test_reliability SYSTEM PRIVATE ${diagnostic_msgs_INCLUDE_DIRS})
   target_link_libraries(test_reliability ${catkin_LIBRARIES} ${GTEST_LIBRARIES})
   add_dependencies(test_reliability ${PROJECT_NAME}_node ${${PROJECT_NAME}_EXPORTED_TARGETS})
   add_dependencies(tests test_reliability)
@@ -244,6 +285,10 @@ if(CATKIN_ENABLE_TESTING)
   # (Python tests; each has a time limit and wall-clock deadlines on every wait).
   foreach(scenario controller_takeoff controller_bad_parameters demo_mission plot_bag multi_vehicle)
     add_rostest(test/ros/${scenario}.test DEPENDENCIES ${PROJECT_NAME}_node ${PROJECT_NAME}_controller)
+  endforeach()
+  # Each command level of the controller, and arming (test/ros/test_levels.py).
+  foreach(scenario velocity attitude body_rates rotor_speeds arming)
+    add_rostest(test/ros/levels_${scenario}.test DEPENDENCIES ${PROJECT_NAME}_node ${PROJECT_NAME}_controller)
   endforeach()
   # The nodelet build flies the same take-off.
   add_rostest(test/ros/nodelet_takeoff.test DEPENDENCIES ${PROJECT_NAME}_nodelets)
