@@ -4,7 +4,7 @@
 // and the swarm publish the same messages at the same simulated times. ROS-free.
 #pragma once
 
-#include <cmath>
+#include <cmath>  // users of the schedule have long had std::floor etc. from here
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -18,10 +18,11 @@ namespace schedule_detail
 /// The number of outputs of a stream with rate / physics_rate = `ratio` that fall at or
 /// before step `step` (not counting the one at step 0): floor(step * ratio + 1e-9). The
 /// 1e-9 keeps a product such as 5 * 0.2 that rounds to just below an integer on the
-/// right side.
+/// right side. The argument is never negative, so the conversion's truncation is the
+/// floor (and, without SSE4.1 in the portable build, costs no call of std::floor).
 inline std::uint64_t outputIndex(std::uint64_t step, double ratio)
 {
-  return static_cast<std::uint64_t>(std::floor(static_cast<double>(step) * ratio + 1e-9));
+  return static_cast<std::uint64_t>(static_cast<double>(step) * ratio + 1e-9);
 }
 /// isDue() with the ratio rate / physics_rate given.
 inline bool isDueAtRatio(std::uint64_t step, double ratio)
@@ -140,6 +141,8 @@ class OutputSchedule
   double rate_[kOutputStreamCount] = { 100.0, 200.0, 100.0, 100.0, 100.0, 20.0, 1000.0 };
   /// rate / physics_rate of each stream: the same double isDue() computes, made once.
   double ratio_[kOutputStreamCount] = { 0.1, 0.2, 0.1, 0.1, 0.1, 0.02, 1.0 };
+  /// physics_rate / rate: nextOutputStep()'s estimate without a division.
+  double steps_per_output_[kOutputStreamCount] = { 10.0, 5.0, 10.0, 10.0, 10.0, 50.0, 1.0 };
   bool enabled_[kOutputStreamCount] = {};
 };
 
