@@ -73,12 +73,14 @@ include_directories(SYSTEM ${EIGEN3_INCLUDE_DIRS} ${catkin_INCLUDE_DIRS})
 # ---------------------------------------------------------------------------
 # The ROS-free physics core: Eigen and the standard library only.
 add_library(${PROJECT_NAME}_core
+  src/core/contacts.cpp
   src/core/controller.cpp
   src/core/imu_model.cpp
   src/core/parameters.cpp
   src/core/rotation.cpp
   src/core/simulator.cpp
   src/core/state.cpp
+  src/core/swarm.cpp
 )
 
 # ---------------------------------------------------------------------------
@@ -90,12 +92,18 @@ add_library(${PROJECT_NAME}_ros
   src/ros/markers.cpp
   src/ros/simulator_config.cpp
   src/ros/simulator_node.cpp
+  src/ros/swarm_config.cpp
+  src/ros/swarm_node.cpp
 )
 target_link_libraries(${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES})
 add_dependencies(${PROJECT_NAME}_ros ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
 
 add_executable(${PROJECT_NAME}_node src/ros/simulator_node_main.cpp)
 target_link_libraries(${PROJECT_NAME}_node ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
+
+# The swarm: N vehicles in one process, one physics thread (in-process controllers, contacts).
+add_executable(${PROJECT_NAME}_swarm src/ros/swarm_node_main.cpp)
+target_link_libraries(${PROJECT_NAME}_swarm ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
 
 # The reference controller: odom + setpoint in, rotor speed commands out.
 add_executable(${PROJECT_NAME}_controller src/ros/controller_node_main.cpp)
@@ -105,6 +113,7 @@ target_link_libraries(${PROJECT_NAME}_controller ${PROJECT_NAME}_ros ${catkin_LI
 add_library(${PROJECT_NAME}_nodelets
   src/ros/controller_nodelet.cpp
   src/ros/simulator_nodelet.cpp
+  src/ros/swarm_nodelet.cpp
 )
 target_link_libraries(${PROJECT_NAME}_nodelets ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
 
@@ -123,7 +132,7 @@ set_target_properties(${PROJECT_NAME}_offline_tool PROPERTIES OUTPUT_NAME ${PROJ
 target_link_libraries(${PROJECT_NAME}_offline_tool ${PROJECT_NAME}_offline ${catkin_LIBRARIES} ${Boost_LIBRARIES})
 
 # ---------------------------------------------------------------------------
-install(TARGETS ${PROJECT_NAME}_controller ${PROJECT_NAME}_core ${PROJECT_NAME}_node ${PROJECT_NAME}_nodelets ${PROJECT_NAME}_offline ${PROJECT_NAME}_offline_tool ${PROJECT_NAME}_ros
+install(TARGETS ${PROJECT_NAME}_controller ${PROJECT_NAME}_core ${PROJECT_NAME}_node ${PROJECT_NAME}_nodelets ${PROJECT_NAME}_offline ${PROJECT_NAME}_offline_tool ${PROJECT_NAME}_ros ${PROJECT_NAME}_swarm
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
@@ -150,6 +159,10 @@ if(benchmark_FOUND)
   #catkin_lint: ignore uninstalled_target
   add_executable(${PROJECT_NAME}_core_benchmark EXCLUDE_FROM_ALL benchmark/core_benchmark.cpp)
   target_link_libraries(${PROJECT_NAME}_core_benchmark ${PROJECT_NAME}_core benchmark::benchmark)
+  # The swarm's contact search: the core's grid hash against a nanoflann k-d tree.
+  #catkin_lint: ignore_once uninstalled_target
+  add_executable(${PROJECT_NAME}_contact_benchmark EXCLUDE_FROM_ALL benchmark/contact_benchmark.cpp)
+  target_link_libraries(${PROJECT_NAME}_contact_benchmark ${PROJECT_NAME}_core benchmark::benchmark)
 endif()
 
 # ---------------------------------------------------------------------------
@@ -163,6 +176,8 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_euler_lagrange.cpp
     test/core/test_controller.cpp
     test/core/test_imu_model.cpp
+    test/core/test_contacts.cpp
+    test/core/test_swarm.cpp
   )
   target_link_libraries(test_core ${PROJECT_NAME}_core)
 
@@ -176,6 +191,7 @@ if(CATKIN_ENABLE_TESTING)
     test/ros/test_markers.cpp
     test/ros/test_simulator_config.cpp
     test/ros/test_offline_units.cpp
+    test/ros/test_swarm_config.cpp
   )
   target_compile_definitions(test_ros_units PRIVATE QUADCOPTER_SIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(test_ros_units ${PROJECT_NAME}_offline ${PROJECT_NAME}_ros ${catkin_LIBRARIES})

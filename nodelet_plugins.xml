@@ -7,4 +7,8 @@
          base_class_type="nodelet::Nodelet">
     <description>The reference controller (the class of quadcopter_sim_controller) as a nodelet.</description>
   </class>
+  <class name="quadcopter_sim/SwarmNodelet" type="quadcopter_sim::ros_layer::SwarmNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>N simulated quadcopters in one loop (the class of quadcopter_sim_swarm) as a nodelet.</description>
+  </class>
 </library>

@@ -1,0 +1,53 @@
+# quadcopter_sim swarm node (quadcopter_sim_swarm): the keys of the swarm itself, in
+# the node's private namespace. Every key of config/default.yaml is read there too
+# and is shared by every vehicle (launch/swarm.launch loads default.yaml first, then
+# config/controller.yaml into controller/, then this file). Each vehicle gets the
+# single node's topics, services and frames under /<name>/ (see the README, "Swarm").
+
+# The vehicles, by name (a letter, then letters, digits or _). Either this list...
+#vehicles: [alpha, bravo, charlie]
+# ...or the grid shorthand (not both):
+grid:
+  #count: 4           # N vehicles, named <name_prefix>0 .. <name_prefix>N-1. No default: give vehicles or
+                      # grid/count (launch/swarm.launch sets it from its count argument; count:="" leaves it out)
+  name_prefix: uav    # optional; default uav
+  spacing: 2.0        # distance between neighbours [m]; optional; default 2.0. With a vehicles list, given: those on the grid too
+  columns: 0          # vehicles per row (along x; rows along y); optional; default 0 = ceil(sqrt(N)), a square
+  origin: [0.0, 0.0, 0.0]  # initial_position of the first vehicle [m]; optional; default [0, 0, 0]
+  # On the grid, vehicle i starts at origin + spacing (i mod columns, i div columns, 0);
+  # its overrides/<name>/initial_position still wins.
+
+# Per-vehicle values of ANY vehicle key (those of config/default.yaml, and controller/...),
+# laid over the shared ones key by key. A bad value stops the node naming the vehicle
+# and this key, e.g. /swarm/overrides/uav2/mass. Optional; default none.
+overrides: {}
+#overrides:
+#  uav2: {mass: 0.6, initial_rpy: [0.0, 0.0, 1.57]}
+#  uav3: {controller: {enabled: false}}   # flown by rotor-speed commands from outside
+
+# In-process reference controllers (the core's Controller, as quadcopter_sim_controller
+# uses): one per vehicle, reading /<name>/setpoint (geometry_msgs/PoseStamped in the
+# world frame). A vehicle stands on the ground (its initial rotor speeds) until its
+# first setpoint. The gains are the keys of config/controller.yaml under controller/
+# (the vehicle parameters are the vehicle's own; vehicle_parameters is not used).
+controller:
+  enabled: true       # optional; default false. With false, /<name>/command/rotor_speeds flies it
+  rate: 100.0         # control steps per simulated second [Hz], a whole divisor of physics_rate;
+                      # optional; default odom_rate (an external controller answers each odom)
+
+# Vehicle-vehicle contacts: each vehicle a sphere of radius `radius` about its centre
+# of mass; two touch when their centres are closer than 2 radius. Only between vehicles
+# of one process (a fleet split over processes has no contacts across them).
+contacts:
+  enabled: false      # optional; default false
+  radius: 0.3         # [m], > 0; optional; default 0.3 (Table 1's arm is 0.225 m)
+  response: none      # none (count only) | crash (both rotors stop, commands refused until
+                      # sim/reset; they fall) | push (elastic: momentum and energy kept);
+                      # optional; default none
+
+# A fleet split over several swarm processes under one master: every process reads the
+# same list, checks every vehicle, and runs only those selected here (launch/fleet.launch).
+select:
+  first: 0            # index of the first vehicle in the list; optional; default 0
+  #count: 10          # how many from `first`; optional; default all the rest
+  name_prefix: ""     # only names starting with this; optional; default "" (all)

@@ -1,0 +1,68 @@
+// The swarm node's configuration and its loader: a pure function of the parameter
+// tree of the node's private namespace (an XmlRpcValue), unit-tested without a
+// master. Keys (config/swarm.yaml documents each one):
+//
+//   <every key of config/default.yaml>   shared by every vehicle
+//   vehicles: [a, b, ...]                the vehicles by name, or instead
+//   grid/count, grid/spacing, grid/columns, grid/origin, grid/name_prefix
+//                                        N vehicles <prefix>0..<prefix>N-1 on a grid
+//   overrides/<name>/<any vehicle key>   per-vehicle values over the shared ones
+//   controller/enabled, controller/rate, controller/<keys of config/controller.yaml>
+//   contacts/enabled, contacts/radius, contacts/response
+//   select/first, select/count, select/name_prefix   the vehicles this process owns
+//
+// Each vehicle's tree is the shared tree with its overrides laid over it; the single
+// node's loader (loadSimulatorConfig) then reads it, so every key of the single node
+// works per vehicle, with the same checks. A problem names the vehicle and the fully
+// resolved key the bad value came from.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <xmlrpcpp/XmlRpcValue.h>
+
+#include "quadcopter_sim/controller.h"
+#include "quadcopter_sim/ros/simulator_config.h"
+#include "quadcopter_sim/swarm.h"
+
+namespace quadcopter_sim
+{
+namespace ros_layer
+{
+struct SwarmVehicleConfig
+{
+  std::string name;
+  std::size_t index = 0;      ///< position in the whole fleet's list (before select/)
+  SimulatorConfig simulator;  ///< the single node's configuration of this vehicle
+  bool controller_enabled = false;
+  ControllerGains gains;
+  double controller_rate = 100.0;  ///< [Hz]; a whole divisor of physics_rate
+  int controller_period_steps = 10;
+};
+
+struct SwarmConfig
+{
+  /// The vehicles this process owns (select/), in the fleet's order.
+  std::vector<SwarmVehicleConfig> vehicles;
+  std::size_t fleet_size = 0;  ///< vehicles in the list before select/
+  SwarmContactOptions contacts;
+};
+
+/// Reads and validates the whole swarm from `tree`, the parameter tree of the node's
+/// private namespace `ns` (used to resolve key names). Returns every problem; the
+/// config is set only when there is none.
+std::vector<ConfigProblem> loadSwarmConfig(const XmlRpc::XmlRpcValue& tree, const std::string& ns, SwarmConfig* config);
+
+/// Keys in `tree` that neither the swarm nor a vehicle knows (likely typos), resolved.
+std::vector<std::string> unknownSwarmKeys(const XmlRpc::XmlRpcValue& tree, const std::string& ns);
+
+/// `top` laid over `base`: maps are merged key by key (recursively), anything else
+/// in `top` replaces what `base` has.
+XmlRpc::XmlRpcValue overlayParameters(const XmlRpc::XmlRpcValue& base, const XmlRpc::XmlRpcValue& top);
+
+/// The core's description of one vehicle of the config.
+SwarmVehicleSetup toSwarmVehicleSetup(const SwarmVehicleConfig& vehicle);
+
+}  // namespace ros_layer
+}  // namespace quadcopter_sim

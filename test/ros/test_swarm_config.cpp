@@ -1,0 +1,203 @@
+// The swarm's parameter loader, without a master: names from a list or a grid,
+// per-vehicle overrides of any vehicle key through the single node's loader, and
+// problems that name the vehicle and the fully resolved key.
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "quadcopter_sim/ros/swarm_config.h"
+#include "quadcopter_sim/ros/yaml_parameters.h"
+
+namespace quadcopter_sim
+{
+namespace ros_layer
+{
+namespace
+{
+using XmlRpc::XmlRpcValue;
+
+const std::string kNs = "/fleet/swarm";
+const std::string kSource = QUADCOPTER_SIM_SOURCE_DIR;
+
+/// What launch/swarm.launch loads: default.yaml, controller.yaml under controller/,
+/// swarm.yaml and grid/count 4 as the launch file's default (without grid/ when `grid` is
+/// false), then `extra` (YAML text).
+XmlRpcValue shipped(const std::string& extra = "", bool grid = true)
+{
+  XmlRpcValue tree = loadYamlFiles({ kSource + "/config/default.yaml" });
+  XmlRpcValue controller;
+  controller["controller"] = loadYamlFiles({ kSource + "/config/controller.yaml" });
+  tree = overlayParameters(tree, controller);
+  const XmlRpcValue swarm = loadYamlFiles({ kSource + "/config/swarm.yaml" });
+  XmlRpcValue used;
+  for (auto it = swarm.begin(); it != swarm.end(); ++it)
+    if (grid || it->first != "grid")
+      used[it->first] = it->second;
+  tree = overlayParameters(tree, used);
+  if (grid)
+    tree = overlayParameters(tree, parseYaml("grid: {count: 4}"));
+  if (!extra.empty())
+    tree = overlayParameters(tree, parseYaml(extra));
+  return tree;
+}
+
+std::string describe(const std::vector<ConfigProblem>& problems)
+{
+  return formatConfigProblems(problems);
+}
+
+/// Exactly one problem, at `key`, whose reason contains every one of `words`.
+void expectOneProblem(const XmlRpcValue& tree, const std::string& key, const std::vector<std::string>& words)
+{
+  SwarmConfig config;
+  const auto problems = loadSwarmConfig(tree, kNs, &config);
+  ASSERT_EQ(problems.size(), 1u) << describe(problems);
+  EXPECT_EQ(problems[0].key, key) << describe(problems);
+  for (const std::string& w : words)
+    EXPECT_NE(problems[0].reason.find(w), std::string::npos) << "no \"" << w << "\" in: " << problems[0].reason;
+}
+
+TEST(SwarmConfig, ShippedFilesGiveFourVehiclesOnASquareGrid)
+{
+  SwarmConfig config;
+  const auto problems = loadSwarmConfig(shipped(), kNs, &config);
+  ASSERT_TRUE(problems.empty()) << describe(problems);
+  ASSERT_EQ(config.vehicles.size(), 4u);
+  EXPECT_EQ(config.fleet_size, 4u);
+  const std::vector<Eigen::Vector3d> expected = { { 0, 0, 0 }, { 2, 0, 0 }, { 0, 2, 0 }, { 2, 2, 0 } };
+  for (std::size_t i = 0; i < 4; ++i)
+  {
+    EXPECT_EQ(config.vehicles[i].name, "uav" + std::to_string(i));
+    EXPECT_EQ(config.vehicles[i].simulator.initial_position, expected[i]);
+    EXPECT_TRUE(config.vehicles[i].controller_enabled);
+    EXPECT_EQ(config.vehicles[i].controller_period_steps, 10);
+  }
+  EXPECT_FALSE(config.contacts.enabled);
+  EXPECT_TRUE(unknownSwarmKeys(shipped(), kNs).empty());
+}
+
+TEST(SwarmConfig, AVehicleMatchesTheSingleNodeLoaderOnTheMergedTree)
+{
+  const XmlRpcValue tree = shipped("overrides: {uav1: {mass: 0.6, imu: {rate: 400}, initial_rpy: [0, 0, 1]}}");
+  SwarmConfig config;
+  ASSERT_TRUE(loadSwarmConfig(tree, kNs, &config).empty());
+  // The single node's loader on default.yaml with the same values set by hand.
+  XmlRpcValue single = loadYamlFiles({ kSource + "/config/default.yaml" });
+  single = overlayParameters(single, parseYaml("{mass: 0.6, imu: {rate: 400}, initial_rpy: [0, 0, 1], "
+                                               "initial_position: [2, 0, 0]}"));
+  SimulatorConfig expected;
+  ASSERT_TRUE(loadSimulatorConfig(single, kNs, &expected).empty());
+  const SimulatorConfig& got = config.vehicles[1].simulator;
+  EXPECT_EQ(got.params.mass, 0.6);
+  EXPECT_EQ(got.params.mass, expected.params.mass);
+  EXPECT_EQ(got.imu_rate, expected.imu_rate);
+  EXPECT_EQ(got.initial_rpy, expected.initial_rpy);
+  EXPECT_EQ(got.initial_position, expected.initial_position);
+  // The others keep the shared values.
+  EXPECT_EQ(config.vehicles[0].simulator.params.mass, 0.468);
+  EXPECT_EQ(config.vehicles[2].simulator.imu_rate, 200.0);
+}
+
+TEST(SwarmConfig, ANamedListWithOverridesAndNoGrid)
+{
+  const XmlRpcValue tree = shipped(
+      "{vehicles: [alpha, bravo], overrides: {bravo: {initial_position: [5, 1, 0], controller: {enabled: false}}}}",
+      false);
+  SwarmConfig config;
+  const auto problems = loadSwarmConfig(tree, kNs, &config);
+  ASSERT_TRUE(problems.empty()) << describe(problems);
+  ASSERT_EQ(config.vehicles.size(), 2u);
+  EXPECT_EQ(config.vehicles[0].name, "alpha");
+  EXPECT_EQ(config.vehicles[0].simulator.initial_position, Eigen::Vector3d::Zero());
+  EXPECT_EQ(config.vehicles[1].simulator.initial_position, Eigen::Vector3d(5, 1, 0));
+  EXPECT_TRUE(config.vehicles[0].controller_enabled);
+  EXPECT_FALSE(config.vehicles[1].controller_enabled);
+}
+
+TEST(SwarmConfig, ABadOverrideNamesTheVehicleAndItsKey)
+{
+  expectOneProblem(shipped("overrides: {uav2: {mass: -1.0}}"), kNs + "/overrides/uav2/mass", { "vehicle uav2" });
+  expectOneProblem(shipped("overrides: {uav3: {imu_rate: banana}}"), kNs + "/overrides/uav3/imu_rate",
+                   { "vehicle uav3", "number" });
+  expectOneProblem(shipped("overrides: {uav0: {controller: {position: {kp_xy: -4}}}}"),
+                   kNs + "/overrides/uav0/controller/position/kp_xy", { "vehicle uav0" });
+  expectOneProblem(shipped("overrides: {uav0: {controller: {rate: 300}}}"),
+                   kNs + "/overrides/uav0/controller/rate", { "vehicle uav0", "whole number" });
+  expectOneProblem(shipped("overrides: {uav9: {mass: 1.0}}"), kNs + "/overrides/uav9", { "no vehicle" });
+}
+
+TEST(SwarmConfig, ASharedBadValueIsReportedOnceNotPerVehicle)
+{
+  expectOneProblem(shipped("mass: -1.0"), kNs + "/mass", {});
+}
+
+TEST(SwarmConfig, AnOverrideThatBreaksACrossKeyRuleNamesTheVehicle)
+{
+  // odom_rate 500 is fine alone but above this vehicle's physics rate.
+  expectOneProblem(shipped("{odom_rate: 500, overrides: {uav1: {physics_rate: 400, clock_rate: 400}}}"),
+                   kNs + "/odom_rate",
+                   { "vehicle uav1", "overrides" });
+}
+
+TEST(SwarmConfig, OnePhysicsRateForTheWholeSwarm)
+{
+  expectOneProblem(shipped("overrides: {uav1: {physics_rate: 2000}}"), kNs + "/overrides/uav1/physics_rate",
+                   { "vehicle uav1", "one physics_rate" });
+}
+
+TEST(SwarmConfig, BadSwarmKeys)
+{
+  expectOneProblem(shipped("grid: {count: 0}"), kNs + "/grid/count", { "[1, 100000]" });
+  expectOneProblem(shipped("vehicles: [a, b]"), kNs + "/grid/count", { "not both" });
+  expectOneProblem(shipped("contacts: {response: bounce}"), kNs + "/contacts/response", { "none, crash or push" });
+  expectOneProblem(shipped("contacts: {radius: 0}"), kNs + "/contacts/radius", { "> 0" });
+  expectOneProblem(shipped("grid: {spacing: -2}"), kNs + "/grid/spacing", { "> 0" });
+  expectOneProblem(shipped("select: {first: 10}"), kNs + "/select", { "none of the 4" });
+  XmlRpcValue clean = shipped("", false);
+  expectOneProblem(clean, kNs + "/vehicles", { "missing" });
+  clean["vehicles"].setSize(2);
+  clean["vehicles"][0] = "a";
+  clean["vehicles"][1] = "a";
+  expectOneProblem(clean, kNs + "/vehicles", { "twice" });
+  clean["vehicles"][1] = "2b";
+  expectOneProblem(clean, kNs + "/vehicles", { "not a valid name" });
+}
+
+TEST(SwarmConfig, SelectSplitsTheFleetByIndexAndByPrefix)
+{
+  SwarmConfig config;
+  ASSERT_TRUE(loadSwarmConfig(shipped("{grid: {count: 10}, select: {first: 4, count: 3}}"), kNs, &config).empty());
+  ASSERT_EQ(config.vehicles.size(), 3u);
+  EXPECT_EQ(config.fleet_size, 10u);
+  EXPECT_EQ(config.vehicles[0].name, "uav4");
+  EXPECT_EQ(config.vehicles[0].index, 4u);
+  // Grid positions come from the fleet's index, so the processes agree on the layout.
+  EXPECT_EQ(config.vehicles[0].simulator.initial_position, Eigen::Vector3d(2.0 * (4 % 4), 2.0 * (4 / 4), 0));
+  ASSERT_TRUE(loadSwarmConfig(shipped("{grid: {count: 12}, select: {name_prefix: uav1}}"), kNs, &config).empty());
+  ASSERT_EQ(config.vehicles.size(), 3u);  // uav1, uav10, uav11
+  EXPECT_EQ(config.vehicles[2].name, "uav11");
+}
+
+TEST(SwarmConfig, UnknownKeysAreFoundInTheSwarmAndInOverrides)
+{
+  const auto unknown = unknownSwarmKeys(shipped("{grid: {colums: 3}, overrides: {uav1: {mas: 1}}}"), kNs);
+  ASSERT_EQ(unknown.size(), 2u);
+  EXPECT_EQ(unknown[0], kNs + "/grid/colums");
+  EXPECT_EQ(unknown[1], kNs + "/overrides/uav1/mas");
+}
+
+TEST(SwarmConfig, OverlayMergesMapsAndReplacesTheRest)
+{
+  const XmlRpcValue merged = overlayParameters(parseYaml("{a: 1, m: {x: 1, y: 2}, l: [1, 2]}"),
+                                               parseYaml("{b: 2, m: {y: 3}, l: [7]}"));
+  EXPECT_EQ(static_cast<int>(XmlRpcValue(merged["a"])), 1);
+  EXPECT_EQ(static_cast<int>(XmlRpcValue(merged["b"])), 2);
+  EXPECT_EQ(static_cast<int>(XmlRpcValue(merged["m"]["x"])), 1);
+  EXPECT_EQ(static_cast<int>(XmlRpcValue(merged["m"]["y"])), 3);
+  EXPECT_EQ(XmlRpcValue(merged["l"]).size(), 1);
+}
+
+}  // namespace
+}  // namespace ros_layer
+}  // namespace quadcopter_sim
