@@ -1,6 +1,5 @@
 #include "quadcopter_sim/swarm.h"
 
-#include <algorithm>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -8,152 +7,136 @@
 
 namespace quadcopter_sim
 {
-const char* toString(SwarmInputStatus status)
+const char* toString(SetpointStatus status)
 {
   switch (status)
   {
-    case SwarmInputStatus::kAccepted:
+    case SetpointStatus::kAccepted:
       return "accepted";
-    case SwarmInputStatus::kClamped:
-      return "clamped to [0, max_rotor_speed]";
-    case SwarmInputStatus::kRejected:
-      return "rejected: a non-finite or negative value, or no such vehicle";
-    case SwarmInputStatus::kCrashed:
+    case SetpointStatus::kRejected:
+      return "rejected: a non-finite position or yaw, or no such vehicle";
+    case SetpointStatus::kCrashed:
       return "rejected: the vehicle has crashed into another one; reset it first";
-    case SwarmInputStatus::kNoController:
+    case SetpointStatus::kNoController:
       return "rejected: the vehicle has no in-process controller";
-    case SwarmInputStatus::kUnderControl:
-      return "rejected: the vehicle is flown by its in-process controller";
   }
   return "unknown";
 }
 
-Swarm::Swarm(std::vector<SwarmVehicleSetup> vehicles, const SwarmContactOptions& contacts)
+SwarmCoupling::SwarmCoupling(const std::vector<SwarmVehicleSetup>& setups, const SwarmContactOptions& contacts)
   : contact_options_(contacts)
 {
   std::ostringstream problems;
-  if (vehicles.empty())
+  if (setups.empty())
     problems << "\n  the swarm has no vehicles";
   if (contacts.enabled && (!(contacts.radius > 0.0) || !std::isfinite(contacts.radius)))
     problems << "\n  contacts/radius: must be a finite number > 0 [m], got " << contacts.radius;
   std::set<std::string> names;
-  for (const SwarmVehicleSetup& v : vehicles)
+  for (const SwarmVehicleSetup& v : setups)
   {
     if (v.name.empty())
       problems << "\n  a vehicle has an empty name";
     else if (!names.insert(v.name).second)
       problems << "\n  " << v.name << ": the name is used twice";
-    if (v.options.time_step != vehicles.front().options.time_step)
-      problems << "\n  " << v.name << ": time step " << v.options.time_step << " s differs from "
-               << vehicles.front().options.time_step << " s of " << vehicles.front().name
-               << " (one loop steps every vehicle)";
     if (v.controller_enabled && v.controller_period_steps < 1)
       problems << "\n  " << v.name << ": the controller period must be at least one step";
   }
   if (!problems.str().empty())
     throw std::invalid_argument("invalid swarm:" + problems.str());
 
-  vehicles_.reserve(vehicles.size());
-  for (SwarmVehicleSetup& setup : vehicles)
+  for (const SwarmVehicleSetup& v : setups)
   {
-    Member member;
-    try
+    Member m;
+    m.name = v.name;
+    m.period = v.controller_period_steps;
+    if (v.controller_enabled)
     {
-      member.simulator = std::make_unique<Simulator>(setup.params, setup.options);
-      if (setup.controller_enabled)
-        member.controller = std::make_unique<Controller>(setup.params, setup.gains);
+      try
+      {
+        // The controller believes in the vehicle's own parameters.
+        m.controller = std::make_shared<const Controller>(v.vehicle.params, v.gains);
+      }
+      catch (const std::invalid_argument& error)
+      {
+        throw std::invalid_argument("vehicle " + v.name + ": " + error.what());
+      }
     }
-    catch (const std::invalid_argument& error)
-    {
-      throw std::invalid_argument("vehicle " + setup.name + ": " + error.what());
-    }
-    member.setup = std::move(setup);
-    vehicles_.push_back(std::move(member));
+    members_.push_back(std::move(m));
   }
   if (contacts.enabled)
     finder_ = std::make_unique<ContactFinder>(contacts.radius);
-  positions_.resize(vehicles_.size());
-  resetAll(0.0);
+  positions_.resize(members_.size());
 }
 
-std::size_t Swarm::find(const std::string& name) const
+std::size_t SwarmCoupling::find(const std::string& name) const
 {
-  for (std::size_t i = 0; i < vehicles_.size(); ++i)
-    if (vehicles_[i].setup.name == name)
+  for (std::size_t i = 0; i < members_.size(); ++i)
+    if (members_[i].name == name)
       return i;
-  return vehicles_.size();
+  return members_.size();
 }
 
-SwarmInputStatus Swarm::setCommand(std::size_t i, const Eigen::Vector4d& rotor_speeds)
+SetpointStatus SwarmCoupling::setSetpoint(std::size_t i, const Setpoint& setpoint)
 {
-  if (i >= vehicles_.size())
-    return SwarmInputStatus::kRejected;
-  Member& v = vehicles_[i];
-  if (v.crashed)
-    return SwarmInputStatus::kCrashed;
-  if (v.controller)
-    return SwarmInputStatus::kUnderControl;
-  switch (v.simulator->setCommand(rotor_speeds))
+  if (i >= members_.size() || !setpoint.position.allFinite() || !std::isfinite(setpoint.yaw))
+    return SetpointStatus::kRejected;
+  Member& m = members_[i];
+  if (!m.controller)
+    return SetpointStatus::kNoController;
+  if (m.crashed)
+    return SetpointStatus::kCrashed;
+  if (!m.has_setpoint)
+    m.phase = 0;  // the controller runs at the next step
+  m.setpoint = setpoint;
+  m.has_setpoint = true;
+  return SetpointStatus::kAccepted;
+}
+
+void SwarmCoupling::onReset(std::size_t i)
+{
+  Member& m = members_[i];
+  m.has_setpoint = false;
+  m.crashed = false;
+  m.phase = 0;
+}
+
+void SwarmCoupling::beforeStep(std::vector<Vehicle>& vehicles)
+{
+  for (std::size_t i = 0; i < members_.size(); ++i)
   {
-    case CommandStatus::kAccepted:
-      return SwarmInputStatus::kAccepted;
-    case CommandStatus::kClamped:
-      return SwarmInputStatus::kClamped;
-    case CommandStatus::kRejected:
-      break;
-  }
-  return SwarmInputStatus::kRejected;
-}
-
-SwarmInputStatus Swarm::setSetpoint(std::size_t i, const Setpoint& setpoint)
-{
-  if (i >= vehicles_.size() || !setpoint.position.allFinite() || !std::isfinite(setpoint.yaw))
-    return SwarmInputStatus::kRejected;
-  Member& v = vehicles_[i];
-  if (!v.controller)
-    return SwarmInputStatus::kNoController;
-  if (v.crashed)
-    return SwarmInputStatus::kCrashed;
-  if (!v.has_setpoint)
-    v.control_phase = 0;  // the controller starts at the next step
-  v.setpoint = setpoint;
-  v.has_setpoint = true;
-  return SwarmInputStatus::kAccepted;
-}
-
-void Swarm::step()
-{
-  for (Member& v : vehicles_)
-  {
-    if (v.controller && v.has_setpoint && !v.crashed)
+    Member& m = members_[i];
+    if (m.crashed)
     {
-      if (v.control_phase == 0)
-        v.simulator->setCommand(v.controller->compute(v.simulator->state(), v.setpoint).rotor_speeds);
-      if (++v.control_phase == static_cast<std::uint64_t>(v.setup.controller_period_steps))
-        v.control_phase = 0;
+      if (!vehicles[i].command().isZero(0.0))
+        vehicles[i].setCommand(Eigen::Vector4d::Zero());
+      continue;
     }
-    v.simulator->step();
+    if (!m.controller || !m.has_setpoint)
+      continue;
+    if (m.phase == 0)
+      vehicles[i].setCommand(m.controller->compute(vehicles[i].state(), m.setpoint).rotor_speeds);
+    if (++m.phase == m.period)
+      m.phase = 0;
   }
-  ++steps_;
-  if (finder_)
-    findContacts();
 }
 
-void Swarm::crash(std::size_t i)
+void SwarmCoupling::crash(std::size_t i, Vehicle& vehicle)
 {
-  Member& v = vehicles_[i];
-  if (v.crashed)
+  Member& m = members_[i];
+  if (m.crashed)
     return;
-  v.crashed = true;
-  v.has_setpoint = false;
-  v.simulator->setCommand(Eigen::Vector4d::Zero());  // the rotors stop; with motor lag they spin down
+  m.crashed = true;
+  m.has_setpoint = false;
+  vehicle.setCommand(Eigen::Vector4d::Zero());  // the rotors stop (with motor lag they spin down); it falls
   ++crash_count_;
 }
 
-void Swarm::findContacts()
+void SwarmCoupling::afterStep(std::vector<Vehicle>& vehicles)
 {
-  for (std::size_t i = 0; i < vehicles_.size(); ++i)
-    positions_[i] = vehicles_[i].simulator->state().position;
+  if (!finder_)
+    return;
+  for (std::size_t i = 0; i < members_.size(); ++i)
+    positions_[i] = vehicles[i].state().position;
   previous_contacts_.swap(contacts_);
   finder_->find(positions_, &contacts_);
 
@@ -166,8 +149,8 @@ void Swarm::findContacts()
     if (previous != previous_contacts_.end() && *previous == pair)
       continue;
     ++contact_count_;
-    ++vehicles_[pair.first].contacts;
-    ++vehicles_[pair.second].contacts;
+    ++members_[pair.first].contacts;
+    ++members_[pair.second].contacts;
   }
 
   switch (contact_options_.response)
@@ -177,54 +160,80 @@ void Swarm::findContacts()
     case ContactResponse::kCrash:
       for (const ContactPair& pair : contacts_)
       {
-        crash(pair.first);
-        crash(pair.second);
+        crash(pair.first, vehicles[pair.first]);
+        crash(pair.second, vehicles[pair.second]);
       }
       break;
     case ContactResponse::kPush:
       for (const ContactPair& pair : contacts_)
       {
-        Simulator& a = *vehicles_[pair.first].simulator;
-        Simulator& b = *vehicles_[pair.second].simulator;
-        ContactBody body_a { a.parameters().mass, a.state().position, a.state().velocity };
-        ContactBody body_b { b.parameters().mass, b.state().position, b.state().velocity };
-        elasticPush(2.0 * contact_options_.radius, &body_a, &body_b);
-        State state_a = a.state();
-        State state_b = b.state();
-        state_a.position = body_a.position;
-        state_a.velocity = body_a.velocity;
-        state_b.position = body_b.position;
-        state_b.velocity = body_b.velocity;
-        a.setState(state_a);  // finite in, finite out: cannot be refused
-        b.setState(state_b);
+        Vehicle& a = vehicles[pair.first];
+        Vehicle& b = vehicles[pair.second];
+        ContactBody body_a { a.config().params.mass, a.state().position, a.state().velocity };
+        ContactBody body_b { b.config().params.mass, b.state().position, b.state().velocity };
+        if (elasticPush(2.0 * contact_options_.radius, &body_a, &body_b))
+          ++push_count_;
+        for (const auto& moved : { std::make_pair(&a, &body_a), std::make_pair(&b, &body_b) })
+        {
+          Vehicle& v = *moved.first;
+          const State& s = v.state();
+          StateRequest request;
+          request.position = moved.second->position;
+          request.orientation = s.orientation;
+          request.body_velocity = s.orientation.conjugate() * moved.second->velocity;
+          request.body_rates = s.body_rates;
+          request.rotor_speeds = s.rotor_speeds;
+          const Eigen::Vector4d command = v.command();
+          // Refused only beyond the vehicle's limits or below the ground: then the
+          // vehicle keeps its state (the push is lost, the contact still counted).
+          if (v.setState(request).applied())
+            v.setCommand(command);  // set_state sets the command to the rotor speeds; keep the one in use
+        }
       }
       break;
   }
 }
 
-void Swarm::reset(std::size_t i, double time)
+std::vector<Vehicle> makeVehicles(const std::vector<SwarmVehicleSetup>& setups)
 {
-  Member& v = vehicles_[i];
-  v.simulator->setState(v.setup.initial_state);
-  v.simulator->setCommand(v.setup.initial_command);
-  v.simulator->setTime(time);
-  v.has_setpoint = false;
-  v.crashed = false;
-  v.control_phase = 0;
+  if (setups.empty())
+    throw std::invalid_argument("invalid swarm:\n  the swarm has no vehicles");
+  std::vector<Vehicle> vehicles;
+  vehicles.reserve(setups.size());
+  for (const SwarmVehicleSetup& s : setups)
+  {
+    try
+    {
+      vehicles.emplace_back(s.vehicle);
+    }
+    catch (const std::invalid_argument& error)
+    {
+      throw std::invalid_argument("vehicle " + s.name + ": " + error.what());
+    }
+    if (vehicles.back().config().options.time_step != vehicles.front().config().options.time_step)
+      throw std::invalid_argument("vehicle " + s.name + ": its time step differs from that of " +
+                                  setups.front().name + " (one loop steps every vehicle)");
+  }
+  return vehicles;
 }
 
-void Swarm::resetAll(double time)
+Swarm::Swarm(const std::vector<SwarmVehicleSetup>& setups, const SwarmContactOptions& contacts)
+  : vehicles_(makeVehicles(setups)), coupling_(setups, contacts)
 {
-  for (std::size_t i = 0; i < vehicles_.size(); ++i)
-  {
-    reset(i, time);
-    vehicles_[i].contacts = 0;
-  }
-  contacts_.clear();
-  previous_contacts_.clear();
-  steps_ = 0;
-  contact_count_ = 0;
-  crash_count_ = 0;
+}
+
+void Swarm::step()
+{
+  coupling_.beforeStep(vehicles_);
+  for (Vehicle& v : vehicles_)
+    v.step();
+  coupling_.afterStep(vehicles_);
+}
+
+void Swarm::reset(std::size_t i)
+{
+  vehicles_[i].reset();
+  coupling_.onReset(i);
 }
 
 }  // namespace quadcopter_sim

@@ -1,5 +1,5 @@
-// The swarm: every vehicle steps exactly as a lone Simulator; in-process
-// controllers fly from their setpoints; contacts are counted and answered.
+// The swarm: every vehicle steps exactly as a lone Vehicle; in-process controllers
+// fly from their setpoints; contacts are counted and answered.
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -24,7 +24,7 @@ SwarmVehicleSetup vehicleAt(const std::string& name, const Eigen::Vector3d& posi
 {
   SwarmVehicleSetup v;
   v.name = name;
-  v.initial_state.position = position;
+  v.vehicle.initial_state.position = position;
   return v;
 }
 
@@ -34,62 +34,70 @@ std::vector<SwarmVehicleSetup> headOn(double mass_b = test::freeBody().mass)
   std::vector<SwarmVehicleSetup> vehicles = { vehicleAt("a", Eigen::Vector3d(-1, 0, 5)),
                                               vehicleAt("b", Eigen::Vector3d(1, 0, 5)) };
   for (SwarmVehicleSetup& v : vehicles)
-    v.params = test::freeBody();
-  vehicles[1].params.mass = mass_b;
-  vehicles[0].initial_state.velocity = Eigen::Vector3d(1, 0, 0);
-  vehicles[1].initial_state.velocity = Eigen::Vector3d(-1, 0, 0);
+    v.vehicle.params = test::freeBody();
+  vehicles[1].vehicle.params.mass = mass_b;
+  vehicles[0].vehicle.initial_state.velocity = Eigen::Vector3d(1, 0, 0);
+  vehicles[1].vehicle.initial_state.velocity = Eigen::Vector3d(-1, 0, 0);
   return vehicles;
 }
 
-TEST(Swarm, EachVehicleStepsBitIdenticalToALoneSimulator)
+void expectSameSample(const VehicleSample& a, const VehicleSample& b)
+{
+  // Exact: the same operations in the same order.
+  EXPECT_EQ(a.state.position, b.state.position);
+  EXPECT_EQ(a.state.velocity, b.state.velocity);
+  EXPECT_EQ(a.state.orientation.coeffs(), b.state.orientation.coeffs());
+  EXPECT_EQ(a.state.body_rates, b.state.body_rates);
+  EXPECT_EQ(a.state.rotor_speeds, b.state.rotor_speeds);
+  EXPECT_EQ(a.time, b.time);
+  EXPECT_EQ(a.has_imu, b.has_imu);
+  EXPECT_EQ(a.imu.angular_velocity, b.imu.angular_velocity);
+  EXPECT_EQ(a.imu.linear_acceleration, b.imu.linear_acceleration);
+}
+
+TEST(Swarm, EachVehicleStepsAndSamplesBitIdenticalToALoneVehicle)
 {
   std::mt19937 rng(test::kSeed);
   std::vector<SwarmVehicleSetup> setups;
   for (int i = 0; i < 3; ++i)
   {
     SwarmVehicleSetup v = vehicleAt("uav" + std::to_string(i), Eigen::Vector3d(2.0 * i, 0, 0));
-    v.params.mass = 0.4 + 0.1 * i;
-    v.params.motor_time_constant = i == 2 ? 0.02 : 0.0;
+    v.vehicle.params.mass = 0.4 + 0.1 * i;
+    v.vehicle.params.motor_time_constant = i == 2 ? 0.02 : 0.0;
+    v.vehicle.seed = 7 + static_cast<std::uint64_t>(i);
+    v.vehicle.imu_noise.gyroscope.noise_density = Eigen::Vector3d::Constant(1e-3);
+    v.vehicle.imu_noise.accelerometer.noise_density = Eigen::Vector3d::Constant(2e-3);
     setups.push_back(v);
   }
   Swarm swarm(setups);
-  std::vector<Simulator> lone;
-  for (const SwarmVehicleSetup& v : setups)
-  {
-    lone.emplace_back(v.params, v.options);
-    ASSERT_TRUE(lone.back().setState(v.initial_state));
-    lone.back().setCommand(v.initial_command);
-    lone.back().setTime(0.0);
-  }
+  std::vector<Vehicle> lone = makeVehicles(setups);
   // Commands a little above hover, each rotor on its own: they climb and tumble a bit.
   std::uniform_real_distribution<double> factor(1.04, 1.08);
+  VehicleSample in_swarm, alone;
   for (int k = 0; k < 3000; ++k)
   {
     if (k % 10 == 0)
       for (std::size_t i = 0; i < lone.size(); ++i)
       {
-        const double hover = setups[i].params.hoverRotorSpeed();
+        const double hover = setups[i].vehicle.params.hoverRotorSpeed();
         const Eigen::Vector4d command(hover * factor(rng), hover * factor(rng), hover * factor(rng),
                                       hover * factor(rng));
-        EXPECT_EQ(swarm.setCommand(i, command), SwarmInputStatus::kAccepted);
+        EXPECT_EQ(swarm.vehicle(i).setCommand(command).status, InputStatus::kAccepted);
         lone[i].setCommand(command);
       }
     swarm.step();
-    for (Simulator& s : lone)
-      s.step();
+    for (std::size_t i = 0; i < lone.size(); ++i)
+    {
+      lone[i].step();
+      swarm.vehicle(i).sampleDue(&in_swarm);
+      lone[i].sampleDue(&alone);
+      expectSameSample(in_swarm, alone);
+    }
+    if (::testing::Test::HasFailure())
+      break;
   }
   for (std::size_t i = 0; i < lone.size(); ++i)
-  {
-    const State& a = swarm.simulator(i).state();
-    const State& b = lone[i].state();
-    EXPECT_EQ(a.position, b.position) << swarm.name(i);  // exact: the same operations in the same order
-    EXPECT_EQ(a.velocity, b.velocity);
-    EXPECT_EQ(a.orientation.coeffs(), b.orientation.coeffs());
-    EXPECT_EQ(a.body_rates, b.body_rates);
-    EXPECT_EQ(a.rotor_speeds, b.rotor_speeds);
-    EXPECT_EQ(swarm.simulator(i).time(), lone[i].time());
-    EXPECT_GT(a.position.z(), 0.1);  // the commands flew them, so the comparison means something
-  }
+    EXPECT_GT(swarm.vehicle(i).state().position.z(), 0.1);  // the commands flew them: the comparison means something
 }
 
 TEST(Swarm, ControlledVehiclesStandUntilTheirSetpointThenFlyToIt)
@@ -103,19 +111,18 @@ TEST(Swarm, ControlledVehiclesStandUntilTheirSetpointThenFlyToIt)
     swarm.step();
   for (std::size_t i = 0; i < 2; ++i)
   {
-    EXPECT_EQ(swarm.simulator(i).state().position, setups[i].initial_state.position);
-    EXPECT_TRUE(swarm.simulator(i).resting());
+    EXPECT_EQ(swarm.vehicle(i).state().position, setups[i].vehicle.initial_state.position);
+    EXPECT_TRUE(swarm.vehicle(i).simulator().resting());
   }
-  EXPECT_EQ(swarm.setCommand(0, Eigen::Vector4d::Constant(600)), SwarmInputStatus::kUnderControl);
   Setpoint target;
   target.position = Eigen::Vector3d(1, 1, 2);
   target.yaw = 0.5;
-  ASSERT_EQ(swarm.setSetpoint(0, target), SwarmInputStatus::kAccepted);
+  ASSERT_EQ(swarm.coupling().setSetpoint(0, target), SetpointStatus::kAccepted);
   for (int k = 0; k < 10000; ++k)
     swarm.step();
-  EXPECT_NEAR((swarm.simulator(0).state().position - target.position).norm(), 0.0, kSettledPosition);
+  EXPECT_NEAR((swarm.vehicle(0).state().position - target.position).norm(), 0.0, kSettledPosition);
   // The other vehicle never got a setpoint: still standing where it started.
-  EXPECT_EQ(swarm.simulator(1).state().position, setups[1].initial_state.position);
+  EXPECT_EQ(swarm.vehicle(1).state().position, setups[1].vehicle.initial_state.position);
 }
 
 TEST(Swarm, InProcessControllerEqualsTheControllerRunByHand)
@@ -124,22 +131,21 @@ TEST(Swarm, InProcessControllerEqualsTheControllerRunByHand)
   v.controller_enabled = true;
   v.controller_period_steps = 10;
   Swarm swarm({ v });
-  Simulator simulator(v.params, v.options);
-  ASSERT_TRUE(simulator.setState(v.initial_state));
-  Controller controller(v.params, v.gains);
+  Vehicle vehicle(v.vehicle);
+  Controller controller(v.vehicle.params, v.gains);
   Setpoint target;
   target.position = Eigen::Vector3d(0.5, -0.5, 1.5);
-  ASSERT_EQ(swarm.setSetpoint(0, target), SwarmInputStatus::kAccepted);
+  ASSERT_EQ(swarm.coupling().setSetpoint(0, target), SetpointStatus::kAccepted);
   for (int k = 0; k < 4000; ++k)
   {
     if (k % 10 == 0)
-      simulator.setCommand(controller.compute(simulator.state(), target).rotor_speeds);
-    simulator.step();
+      vehicle.setCommand(controller.compute(vehicle.state(), target).rotor_speeds);
+    vehicle.step();
     swarm.step();
   }
-  EXPECT_EQ(swarm.simulator(0).state().position, simulator.state().position);
-  EXPECT_EQ(swarm.simulator(0).state().rotor_speeds, simulator.state().rotor_speeds);
-  EXPECT_GT(simulator.state().position.z(), 1.0);
+  EXPECT_EQ(swarm.vehicle(0).state().position, vehicle.state().position);
+  EXPECT_EQ(swarm.vehicle(0).state().rotor_speeds, vehicle.state().rotor_speeds);
+  EXPECT_GT(vehicle.state().position.z(), 1.0);
 }
 
 TEST(Swarm, ContactsAreCountedOncePerEncounter)
@@ -153,15 +159,15 @@ TEST(Swarm, ContactsAreCountedOncePerEncounter)
   for (int k = 0; k < 2000; ++k)  // 2 s: they meet at t = 0.7 s and pass through
   {
     swarm.step();
-    steps_touching += swarm.contacts().size();
+    steps_touching += swarm.coupling().contacts().size();
   }
-  EXPECT_EQ(swarm.contactCount(), 1u);
-  EXPECT_EQ(swarm.contactCount(0), 1u);
-  EXPECT_EQ(swarm.contactCount(1), 1u);
+  EXPECT_EQ(swarm.coupling().contactCount(), 1u);
+  EXPECT_EQ(swarm.coupling().contactCount(0), 1u);
+  EXPECT_EQ(swarm.coupling().contactCount(1), 1u);
   // Touching while |x_b - x_a| < 0.6 m, from t = 0.7 s to 1.3 s: 600 steps (+-1).
   EXPECT_NEAR(static_cast<double>(steps_touching), 600.0, 1.0);
-  EXPECT_GT(swarm.simulator(0).state().position.x(), 0.9);  // passed through each other
-  EXPECT_TRUE(swarm.contacts().empty());
+  EXPECT_GT(swarm.vehicle(0).state().position.x(), 0.9);  // passed through each other
+  EXPECT_TRUE(swarm.coupling().contacts().empty());
 }
 
 TEST(Swarm, CrashStopsTheRotorsAndTheVehiclesFall)
@@ -169,31 +175,30 @@ TEST(Swarm, CrashStopsTheRotorsAndTheVehiclesFall)
   std::vector<SwarmVehicleSetup> setups = { vehicleAt("a", Eigen::Vector3d(0, 0, 3)),
                                             vehicleAt("b", Eigen::Vector3d(0.4, 0, 3)),
                                             vehicleAt("c", Eigen::Vector3d(5, 0, 3)) };
-  const double hover = setups[0].params.hoverRotorSpeed();
+  const double hover = setups[0].vehicle.params.hoverRotorSpeed();
   for (SwarmVehicleSetup& v : setups)
-  {
-    v.initial_command = Eigen::Vector4d::Constant(hover);
-    v.initial_state.rotor_speeds = v.initial_command;
-  }
+    v.vehicle.initial_state.rotor_speeds = Eigen::Vector4d::Constant(hover);  // also the initial command
   SwarmContactOptions contacts;
   contacts.enabled = true;
   contacts.response = ContactResponse::kCrash;
   Swarm swarm(setups, contacts);
   swarm.step();
-  EXPECT_TRUE(swarm.crashed(0));
-  EXPECT_TRUE(swarm.crashed(1));
-  EXPECT_FALSE(swarm.crashed(2));
-  EXPECT_EQ(swarm.crashCount(), 2u);
-  EXPECT_EQ(swarm.setCommand(0, Eigen::Vector4d::Constant(hover)), SwarmInputStatus::kCrashed);
+  EXPECT_TRUE(swarm.coupling().crashed(0));
+  EXPECT_TRUE(swarm.coupling().crashed(1));
+  EXPECT_FALSE(swarm.coupling().crashed(2));
+  EXPECT_EQ(swarm.coupling().crashCount(), 2u);
   for (int k = 0; k < 3000; ++k)
+  {
+    swarm.vehicle(0).setCommand(Eigen::Vector4d::Constant(hover));  // a command from outside: held at zero
     swarm.step();
-  EXPECT_EQ(swarm.simulator(0).state().rotor_speeds, Eigen::Vector4d::Zero());
-  EXPECT_NEAR(swarm.simulator(0).state().position.z(), 0.0, test::kRoundOff);  // fell to the ground
-  EXPECT_NEAR(swarm.simulator(1).state().position.z(), 0.0, test::kRoundOff);
-  EXPECT_GT(swarm.simulator(2).state().position.z(), 2.9);  // the third one hovers on
-  swarm.reset(0, swarm.simulator(0).time());
-  EXPECT_FALSE(swarm.crashed(0));
-  EXPECT_EQ(swarm.setCommand(0, Eigen::Vector4d::Constant(hover)), SwarmInputStatus::kAccepted);
+  }
+  EXPECT_EQ(swarm.vehicle(0).state().rotor_speeds, Eigen::Vector4d::Zero());
+  EXPECT_NEAR(swarm.vehicle(0).state().position.z(), 0.0, test::kRoundOff);  // fell to the ground
+  EXPECT_NEAR(swarm.vehicle(1).state().position.z(), 0.0, test::kRoundOff);
+  EXPECT_GT(swarm.vehicle(2).state().position.z(), 2.9);  // the third one hovers on
+  swarm.reset(0);
+  EXPECT_FALSE(swarm.coupling().crashed(0));
+  EXPECT_EQ(swarm.vehicle(0).state().position, setups[0].vehicle.initial_state.position);
 }
 
 TEST(Swarm, PushExchangesMomentumElastically)
@@ -206,14 +211,15 @@ TEST(Swarm, PushExchangesMomentumElastically)
   {
     // Without drag (freeBody), momentum is conserved over the whole flight.
     Swarm swarm(headOn(mass_b), contacts);
-    const double mass_a = swarm.simulator(0).parameters().mass;
-    const Eigen::Vector3d momentum = mass_a * swarm.setup(0).initial_state.velocity +
-                                     mass_b * swarm.setup(1).initial_state.velocity;
+    const double mass_a = swarm.vehicle(0).config().params.mass;
+    const Eigen::Vector3d momentum =
+        mass_a * swarm.vehicle(0).state().velocity + mass_b * swarm.vehicle(1).state().velocity;
     for (int k = 0; k < 2000; ++k)
       swarm.step();
-    const State& a = swarm.simulator(0).state();
-    const State& b = swarm.simulator(1).state();
-    EXPECT_EQ(swarm.contactCount(), 1u);
+    const State& a = swarm.vehicle(0).state();
+    const State& b = swarm.vehicle(1).state();
+    EXPECT_EQ(swarm.coupling().contactCount(), 1u);
+    EXPECT_EQ(swarm.coupling().pushCount(), 1u);
     EXPECT_NEAR((mass_a * a.velocity + mass_b * b.velocity - momentum).norm(), 0.0, kMomentumTolerance);
     // 1-D elastic result: v_a = ((m_a - m_b) u_a + 2 m_b u_b) / (m_a + m_b), and for b alike.
     const double total = mass_a + mass_b;
@@ -228,20 +234,8 @@ TEST(Swarm, RejectsABadSwarm)
   EXPECT_THROW(Swarm({}), std::invalid_argument);
   EXPECT_THROW(Swarm({ vehicleAt("a", Eigen::Vector3d::Zero()), vehicleAt("a", Eigen::Vector3d(1, 0, 0)) }),
                std::invalid_argument);
-  std::vector<SwarmVehicleSetup> steps = { vehicleAt("a", Eigen::Vector3d::Zero()),
-                                           vehicleAt("b", Eigen::Vector3d(1, 0, 0)) };
-  steps[1].options.time_step = 2e-3;
-  try
-  {
-    Swarm swarm(steps);
-    ADD_FAILURE() << "different time steps accepted";
-  }
-  catch (const std::invalid_argument& error)
-  {
-    EXPECT_NE(std::string(error.what()).find("b: time step"), std::string::npos) << error.what();
-  }
   std::vector<SwarmVehicleSetup> mass = { vehicleAt("a", Eigen::Vector3d::Zero()) };
-  mass[0].params.mass = -1.0;
+  mass[0].vehicle.params.mass = -1.0;
   try
   {
     Swarm swarm(mass);
@@ -254,11 +248,10 @@ TEST(Swarm, RejectsABadSwarm)
   Swarm swarm({ vehicleAt("a", Eigen::Vector3d::Zero()) });
   Setpoint nan_setpoint;
   nan_setpoint.yaw = std::nan("");
-  EXPECT_EQ(swarm.setSetpoint(0, Setpoint()), SwarmInputStatus::kNoController);
-  EXPECT_EQ(swarm.setSetpoint(0, nan_setpoint), SwarmInputStatus::kRejected);
-  EXPECT_EQ(swarm.setCommand(1, Eigen::Vector4d::Zero()), SwarmInputStatus::kRejected);
-  EXPECT_EQ(swarm.setCommand(0, Eigen::Vector4d(1, 2, -3, 4)), SwarmInputStatus::kRejected);
-  EXPECT_STREQ(toString(SwarmInputStatus::kCrashed),
+  EXPECT_EQ(swarm.coupling().setSetpoint(0, Setpoint()), SetpointStatus::kNoController);
+  EXPECT_EQ(swarm.coupling().setSetpoint(0, nan_setpoint), SetpointStatus::kRejected);
+  EXPECT_EQ(swarm.coupling().setSetpoint(1, Setpoint()), SetpointStatus::kRejected);
+  EXPECT_STREQ(toString(SetpointStatus::kCrashed),
                "rejected: the vehicle has crashed into another one; reset it first");
 }
 
