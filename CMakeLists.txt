@@ -94,6 +94,9 @@ add_library(${PROJECT_NAME}_ros
   src/ros/controller_config.cpp
   src/ros/controller_node.cpp
   src/ros/conversions.cpp
+  src/ros/engine.cpp
+  src/ros/external_clock_pacer.cpp
+  src/ros/lockstep_pacer.cpp
   src/ros/markers.cpp
   src/ros/named_log.cpp
   src/ros/ros_publisher_sink.cpp
@@ -101,6 +104,7 @@ add_library(${PROJECT_NAME}_ros
   src/ros/simulator_node.cpp
   src/ros/swarm_config.cpp
   src/ros/swarm_node.cpp
+  src/ros/wall_clock_pacer.cpp
 )
 target_link_libraries(${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES})
 add_dependencies(${PROJECT_NAME}_ros ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})

@@ -248,12 +248,16 @@ void Engine::report(std::size_t i, const StepEvents& events)
 
 void Engine::stepAll()
 {
+  if (hook_)
+    hook_->beforeStep(vehicles_);
   for (std::size_t i = 0; i < vehicles_.size(); ++i)
   {
     const StepEvents events = vehicles_[i].step();
     if (events.any())
       report(i, events);
   }
+  if (hook_)
+    hook_->afterStep(vehicles_);
   ++steps_;
 }
 

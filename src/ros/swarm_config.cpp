@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "quadcopter_sim/ros/controller_config.h"
+#include "quadcopter_sim/ros/engine.h"
 #include "quadcopter_sim/ros/parameter_tree.h"
 
 namespace quadcopter_sim
@@ -166,6 +167,17 @@ XmlRpcValue vector3Value(const Eigen::Vector3d& v)
   return list;
 }
 
+/// Keys of time and of the shared outputs: one value for the whole swarm (one loop,
+/// one clock, one MarkerArray), so not per vehicle.
+const std::set<std::string>& swarmWideKeys()
+{
+  static const std::set<std::string> keys = { "physics_rate",  "publish_clock", "clock_rate",
+                                              "real_time_factor", "lossless_real_time_factor",
+                                              "start_paused",  "lockstep",      "lockstep_period",
+                                              "markers",       "output_queue_size" };
+  return keys;
+}
+
 /// The controller's sub-tree as the controller's loader expects it (its own keys only).
 const std::set<std::string>& swarmControllerKeys()
 {
@@ -316,6 +328,12 @@ std::vector<ConfigProblem> loadSwarmConfig(const XmlRpcValue& tree, const std::s
           read.problem("overrides/" + it->first, "there is no vehicle called \"" + it->first + "\"");
         else if (it->second.getType() != XmlRpcValue::TypeStruct)
           read.problem("overrides/" + it->first, "must be a map of vehicle keys (those of config/default.yaml)");
+        else
+          for (auto key = it->second.begin(); key != it->second.end(); ++key)
+            if (swarmWideKeys().count(key->first) != 0)
+              read.problem("overrides/" + it->first + "/" + key->first,
+                           "vehicle " + it->first + ": a key of the whole swarm (one loop, one clock); set it once, "
+                           "not per vehicle");
       }
     }
   }
@@ -391,13 +409,17 @@ std::vector<ConfigProblem> loadSwarmConfig(const XmlRpcValue& tree, const std::s
   if (problems.empty() && c.vehicles.empty())
     read.problem("select", "selects none of the " + std::to_string(names.size()) + " vehicles");
 
-  // One loop steps every vehicle: one physics rate.
-  for (const SwarmVehicleConfig& v : c.vehicles)
-    if (problems.empty() && v.simulator.physics_rate != c.vehicles.front().simulator.physics_rate)
-      problems.push_back({ ns + "overrides/" + v.name + "/physics_rate",
-                           "vehicle " + v.name + ": every vehicle of a swarm steps at one physics_rate (" +
-                               show(c.vehicles.front().simulator.physics_rate) + " Hz of " +
-                               c.vehicles.front().name + ")" });
+  // Lockstep advances a period when every vehicle has its rotor command: a vehicle
+  // flown by its in-process controller has none to wait for.
+  if (problems.empty() && !c.vehicles.empty() && c.vehicles.front().simulator.lockstep)
+    for (const SwarmVehicleConfig& v : c.vehicles)
+      if (v.controller_enabled)
+      {
+        read.problem("lockstep", "vehicle " + v.name +
+                                     " has an in-process controller; in lockstep every vehicle is flown by rotor "
+                                     "commands from outside (set controller/enabled false)");
+        break;
+      }
 
   // The simulator's and the controller's loaders both read the vehicle keys: one
   // report per bad value.
@@ -448,10 +470,8 @@ SwarmVehicleSetup toSwarmVehicleSetup(const SwarmVehicleConfig& vehicle)
 {
   SwarmVehicleSetup setup;
   setup.name = vehicle.name;
-  setup.params = vehicle.simulator.params;
-  setup.options = vehicle.simulator.options;
-  setup.initial_state = initialState(vehicle.simulator);
-  setup.initial_command = vehicle.simulator.initial_rotor_speeds;
+  // As the single node builds its vehicle, so that the two agree bit for bit.
+  setup.vehicle = vehicleConfig(vehicle.simulator, vehicle.simulator.lockstep);
   setup.controller_enabled = vehicle.controller_enabled;
   setup.gains = vehicle.gains;
   setup.controller_period_steps = vehicle.controller_period_steps;

@@ -134,16 +134,26 @@ TEST(SwarmConfig, ASharedBadValueIsReportedOnceNotPerVehicle)
 
 TEST(SwarmConfig, AnOverrideThatBreaksACrossKeyRuleNamesTheVehicle)
 {
-  // odom_rate 500 is fine alone but above this vehicle's physics rate.
-  expectOneProblem(shipped("{odom_rate: 500, overrides: {uav1: {physics_rate: 400, clock_rate: 400}}}"),
-                   kNs + "/odom_rate",
+  // The grid's initial position is fine alone but below this vehicle's ground.
+  expectOneProblem(shipped("overrides: {uav1: {ground: {height: 1.0}}}"), kNs + "/initial_position",
                    { "vehicle uav1", "overrides" });
 }
 
-TEST(SwarmConfig, OnePhysicsRateForTheWholeSwarm)
+TEST(SwarmConfig, KeysOfTheWholeSwarmAreNotPerVehicle)
 {
   expectOneProblem(shipped("overrides: {uav1: {physics_rate: 2000}}"), kNs + "/overrides/uav1/physics_rate",
-                   { "vehicle uav1", "one physics_rate" });
+                   { "vehicle uav1", "whole swarm" });
+  expectOneProblem(shipped("overrides: {uav2: {lockstep: true}}"), kNs + "/overrides/uav2/lockstep",
+                   { "vehicle uav2", "whole swarm" });
+}
+
+TEST(SwarmConfig, LockstepNeedsEveryVehicleCommandedFromOutside)
+{
+  expectOneProblem(shipped("{lockstep: true, overrides: {uav3: {controller: {enabled: true}}}, "
+                           "controller: {enabled: false}}"),
+                   kNs + "/lockstep", { "uav3", "in-process controller" });
+  SwarmConfig config;
+  EXPECT_TRUE(loadSwarmConfig(shipped("{lockstep: true, controller: {enabled: false}}"), kNs, &config).empty());
 }
 
 TEST(SwarmConfig, BadSwarmKeys)

@@ -64,6 +64,17 @@ class EngineTimeout : public std::runtime_error
   using std::runtime_error::runtime_error;
 };
 
+/// What a front end adds around each physics step of every vehicle: the swarm's
+/// in-process controllers (before) and vehicle-vehicle contacts (after). Called on the
+/// physics thread only, with the engine's vehicles in their order.
+class StepHook
+{
+ public:
+  virtual ~StepHook() = default;
+  virtual void beforeStep(std::vector<Vehicle>& vehicles) = 0;
+  virtual void afterStep(std::vector<Vehicle>& vehicles) = 0;
+};
+
 struct EngineOptions
 {
   /// /clock: the engine is the time source and hands /clock to the sinks at
@@ -90,6 +101,8 @@ class Engine
 
   /// Adds a destination of the outputs (before start() or begin()); not owned.
   void addSink(OutputSink* sink) { sinks_.push_back(sink); }
+  /// Sets what runs around each step (before start() or begin()); not owned.
+  void setStepHook(StepHook* hook) { hook_ = hook; }
 
   // --- the physics thread ---------------------------------------------------------
   /// Starts the physics thread running `pacer` (not owned; it must outlive stop()).
@@ -195,6 +208,7 @@ class Engine
   EngineOptions options_;
   double time_step_ = 0.0;
   std::vector<OutputSink*> sinks_;
+  StepHook* hook_ = nullptr;
   Queue queue_;
   std::deque<Queue::Entry> pending_;  ///< taken from the queue, not yet applied (physics thread)
   std::vector<Queue::Entry> incoming_;
