@@ -269,6 +269,14 @@ if(CATKIN_ENABLE_TESTING)
   foreach(scenario controller_takeoff controller_bad_parameters demo_mission plot_bag multi_vehicle)
     add_rostest(test/ros/${scenario}.test DEPENDENCIES ${PROJECT_NAME}_node ${PROJECT_NAME}_controller)
   endforeach()
+  # The swarm node: 20 vehicles in lockstep against a single node, real time, contacts,
+  # bad per-vehicle parameters.
+  foreach(model newton_euler euler_lagrange)
+    add_rostest(test/ros/swarm_lockstep.test ARGS model:=${model} DEPENDENCIES ${PROJECT_NAME}_node ${PROJECT_NAME}_swarm)
+  endforeach()
+  foreach(scenario real_time crash push bad_parameters fleet)
+    add_rostest(test/ros/swarm_${scenario}.test DEPENDENCIES ${PROJECT_NAME}_swarm)
+  endforeach()
   # The nodelet build flies the same take-off.
   add_rostest(test/ros/nodelet_takeoff.test DEPENDENCIES ${PROJECT_NAME}_nodelets)
 endif()

@@ -11,7 +11,8 @@ grid:
   #count: 4           # N vehicles, named <name_prefix>0 .. <name_prefix>N-1. No default: give vehicles or
                       # grid/count (launch/swarm.launch sets it from its count argument; count:="" leaves it out)
   name_prefix: uav    # optional; default uav
-  spacing: 2.0        # distance between neighbours [m]; optional; default 2.0. With a vehicles list, given: those on the grid too
+  spacing: 2.0        # distance between neighbours [m]; optional; default 2.0. Only for grid/count: a vehicles
+                      # list starts at initial_position (shared, or overrides/<name>/initial_position)
   columns: 0          # vehicles per row (along x; rows along y); optional; default 0 = ceil(sqrt(N)), a square
   origin: [0.0, 0.0, 0.0]  # initial_position of the first vehicle [m]; optional; default [0, 0, 0]
   # On the grid, vehicle i starts at origin + spacing (i mod columns, i div columns, 0);

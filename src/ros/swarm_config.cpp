@@ -300,8 +300,9 @@ std::vector<ConfigProblem> loadSwarmConfig(const XmlRpcValue& tree, const std::s
   else if (read.find("grid/count") == nullptr)
     read.problem("vehicles", "is missing (a list of vehicle names, or grid/count; see config/swarm.yaml)");
 
-  // The grid: always for grid/count, for a list of names when grid/spacing is given.
-  const bool on_grid = have_count || read.find("grid/spacing") != nullptr;
+  // The grid places the vehicles of grid/count; a list's vehicles start at their
+  // initial_position (shared, or each one's override).
+  const bool on_grid = have_count;
   double spacing = 2.0;
   int columns = 0;
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();

@@ -1,0 +1,320 @@
+#!/usr/bin/env python3
+"""The swarm node (quadcopter_sim_swarm) under rostest. One script, one scenario per
+launch file (the `scenario` private parameter):
+
+- lockstep: 20 vehicles in lockstep, each given its own random rotor commands; a
+  single quadcopter_sim_node in lockstep is given each vehicle's commands in turn (reset
+  between vehicles: the dynamics do not depend on the time) and every odometry and IMU
+  message of every vehicle equals the single node's, bit for bit.
+- real_time: a small swarm in real time flies to setpoints with its in-process
+  controllers; one /tf message carries every vehicle; frames are <name>/base_link.
+- crash, push: two vehicles fly into each other; the contact is counted (~contacts, and
+  /diagnostics); crash: both fall to the ground; push: both stay in the air, apart.
+- fleet: two swarm processes under one master, each owning half of one fleet; one tf
+  tree with every vehicle, and each process flies its own.
+- bad_parameters: bad per-vehicle values stop the node, naming the vehicle and the key.
+"""
+import math
+import os
+import random
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import unittest
+
+import rospy
+import rosunit
+import tf2_ros
+from diagnostic_msgs.msg import DiagnosticArray
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import Imu
+from std_msgs.msg import UInt64
+from std_srvs.srv import Empty
+from tf2_msgs.msg import TFMessage
+
+from flight_util import Vehicle, distance, wait_until
+
+PACKAGE = "quadcopter_sim"
+STARTUP_TIMEOUT = 60.0  # [s] of wall time for nodes to come up
+PERIOD = 0.01  # lockstep_period of the launch files [s] (10 physics steps of 1 ms)
+PERIODS = 30  # lockstep periods flown by each vehicle
+SEED = 20261216
+ARRIVAL_TOLERANCE = 0.05  # [m] after the flight below
+FLIGHT = 6.0  # [s] of simulated time to arrive
+
+
+def rotor_speeds_message(speeds):
+    from quadcopter_sim.msg import RotorSpeeds
+
+    message = RotorSpeeds()
+    message.rotor_speeds = list(speeds)
+    return message
+
+
+class Recorder:
+    """Every message of one topic, kept in arrival order."""
+
+    def __init__(self, topic, kind):
+        self.lock = threading.Lock()
+        self.messages = []
+        self.subscriber = rospy.Subscriber(topic, kind, self._on, queue_size=10000, tcp_nodelay=True)
+
+    def _on(self, message):
+        with self.lock:
+            self.messages.append(message)
+
+    def all(self):
+        with self.lock:
+            return list(self.messages)
+
+    def stamped(self, stamp):
+        """The last message stamped `stamp` (a rospy.Time, to the microsecond), or None."""
+        with self.lock:
+            for message in reversed(self.messages):
+                if abs((message.header.stamp - stamp).to_nsec()) < 1000:
+                    return message
+        return None
+
+
+def odom_numbers(m):
+    p, q, v, w = m.pose.pose.position, m.pose.pose.orientation, m.twist.twist.linear, m.twist.twist.angular
+    return (p.x, p.y, p.z, q.x, q.y, q.z, q.w, v.x, v.y, v.z, w.x, w.y, w.z)
+
+
+def imu_numbers(m):
+    a, w, q = m.linear_acceleration, m.angular_velocity, m.orientation
+    return (a.x, a.y, a.z, w.x, w.y, w.z, q.x, q.y, q.z, q.w)
+
+
+def commands_for(vehicle):
+    """PERIODS rotor commands of one vehicle: near hover, each rotor on its own."""
+    rng = random.Random(SEED + vehicle)
+    return [[rng.uniform(640.0, 680.0) for _ in range(4)] for _ in range(PERIODS)]
+
+
+class SwarmTest(unittest.TestCase):
+    def scenario(self):
+        return rospy.get_param("~scenario")
+
+    # -- lockstep: each vehicle bit-identical to a single node ---------------------------
+    def test_lockstep(self):
+        if self.scenario() != "lockstep":
+            return
+        from quadcopter_sim.msg import RotorSpeeds
+
+        count = rospy.get_param("~count")
+        steps_per_period = int(round(PERIOD / 0.001))
+        swarm_odom = [Recorder("/v%d/odom" % i, Odometry) for i in range(count)]
+        swarm_imu = [Recorder("/v%d/imu" % i, Imu) for i in range(count)]
+        single_odom = Recorder("/single/odom", Odometry)
+        single_imu = Recorder("/single/imu", Imu)
+        for r in swarm_odom + [single_odom]:
+            self.assertTrue(wait_until(lambda: r.all(), STARTUP_TIMEOUT), "no initial odometry")
+        commands = [commands_for(i) for i in range(count)]
+
+        # The swarm: every vehicle's command of period k, then the next period.
+        publishers = [rospy.Publisher("/v%d/command/rotor_speeds" % i, RotorSpeeds, queue_size=100)
+                      for i in range(count)]
+        self.assertTrue(wait_until(lambda: all(p.get_num_connections() > 0 for p in publishers), STARTUP_TIMEOUT))
+        for k in range(PERIODS):
+            for i in range(count):
+                publishers[i].publish(rotor_speeds_message(commands[i][k]))
+            stamp = rospy.Time(0, (k + 1) * steps_per_period * 1000000)
+            self.assertTrue(wait_until(lambda: all(r.stamped(stamp) is not None for r in swarm_odom), 20.0),
+                            "the swarm did not advance period %d" % k)
+
+        # The single node: each vehicle's commands in turn, after a reset (simulated time
+        # runs on; the dynamics do not depend on it).
+        reset = rospy.ServiceProxy("/single/sim/reset", Empty)
+        reset.wait_for_service(STARTUP_TIMEOUT)
+        single = rospy.Publisher("/single/command/rotor_speeds", RotorSpeeds, queue_size=100)
+        self.assertTrue(wait_until(lambda: single.get_num_connections() > 0, STARTUP_TIMEOUT))
+        compared_odom = compared_imu = 0
+        for i in range(count):
+            reset()
+            offset = i * PERIODS * steps_per_period  # [steps] of the single node's time at the reset
+            for k in range(PERIODS):
+                single.publish(rotor_speeds_message(commands[i][k]))
+                stamp = rospy.Time(0, (offset + (k + 1) * steps_per_period) * 1000000)
+                self.assertTrue(wait_until(lambda: single_odom.stamped(stamp) is not None, 20.0),
+                                "the single node did not advance")
+            by_step = lambda recorder, shift: {int(round(m.header.stamp.to_nsec() / 1e6)) - shift: m
+                                               for m in recorder.all()}
+            single_o, single_i = by_step(single_odom, offset), by_step(single_imu, offset)
+            swarm_o, swarm_i = by_step(swarm_odom[i], 0), by_step(swarm_imu[i], 0)
+            for step in range(1, PERIODS * steps_per_period + 1):
+                if step in swarm_o or step in single_o:
+                    self.assertIn(step, swarm_o, "v%d: no odometry at step %d" % (i, step))
+                    self.assertIn(step, single_o, "single node: no odometry at step %d" % step)
+                    self.assertEqual(odom_numbers(swarm_o[step]), odom_numbers(single_o[step]),
+                                     "v%d odometry at step %d" % (i, step))
+                    compared_odom += 1
+                if step in swarm_i or step in single_i:
+                    self.assertIn(step, swarm_i, "v%d: no imu at step %d" % (i, step))
+                    self.assertIn(step, single_i, "single node: no imu at step %d" % step)
+                    self.assertEqual(imu_numbers(swarm_i[step]), imu_numbers(single_i[step]),
+                                     "v%d imu at step %d" % (i, step))
+                    compared_imu += 1
+        # Odometry at 100 Hz and imu at 200 Hz: every period has one and two.
+        self.assertEqual(compared_odom, count * PERIODS)
+        self.assertEqual(compared_imu, 2 * count * PERIODS)
+        # The commands flew them, differently: the comparison is not of vehicles at rest.
+        for i in range(count):
+            self.assertGreater(swarm_odom[i].all()[-1].pose.pose.position.z, 0.001, "v%d did not climb" % i)
+        self.assertNotEqual(odom_numbers(swarm_odom[0].all()[-1]), odom_numbers(swarm_odom[1].all()[-1]))
+
+    # -- real time ---------------------------------------------------------------------
+    def test_real_time(self):
+        if self.scenario() != "real_time":
+            return
+        names = ["uav%d" % i for i in range(rospy.get_param("~count"))]
+        tf_messages = Recorder("/tf", TFMessage)
+        vehicles = {n: Vehicle("/" + n) for n in names}
+        for n, v in vehicles.items():
+            self.assertTrue(v.wait_ready(STARTUP_TIMEOUT), "%s did not come up" % n)
+        # Standing on the ground until the first setpoint.
+        time.sleep(0.5)
+        for n, v in vehicles.items():
+            self.assertEqual(v.latest().pose.pose.position.z, 0.0, n)
+        targets = {}
+        for i, n in enumerate(names):
+            start = vehicles[n].latest().pose.pose.position
+            targets[n] = (start.x + 0.5, start.y - 0.5, 1.0 + 0.25 * i)
+            vehicles[n].fly_to(*targets[n])
+        self.assertTrue(vehicles[names[-1]].wait_simulated(FLIGHT, 60.0))
+        for n, v in vehicles.items():
+            self.assertLess(distance(v.latest(), targets[n]), ARRIVAL_TOLERANCE, n)
+            self.assertEqual(v.latest().child_frame_id, n + "/base_link")
+        # One /tf message per tf period carries every vehicle.
+        full = [m for m in tf_messages.all() if len(m.transforms) == len(names)]
+        self.assertGreater(len(full), 100)
+        self.assertEqual(len(full), len(tf_messages.all()), "a /tf message without every vehicle")
+        self.assertEqual(sorted(t.child_frame_id for t in full[-1].transforms), sorted(n + "/base_link" for n in names))
+
+    # -- contacts ----------------------------------------------------------------------
+    def fly_into_each_other(self):
+        contacts = Recorder("/swarm/contacts", UInt64)
+        a, b = Vehicle("/uav0"), Vehicle("/uav1")
+        for v in (a, b):
+            self.assertTrue(v.wait_ready(STARTUP_TIMEOUT))
+        # uav0 from (0, 0) and uav1 from (2, 0) to the same point (1, 0, 1).
+        a.fly_to(1.0, 0.0, 1.0)
+        b.fly_to(1.0, 0.0, 1.0)
+        self.assertTrue(wait_until(lambda: contacts.all() and contacts.all()[-1].data >= 1, 60.0),
+                        "no contact counted")
+        self.assertTrue(b.wait_simulated(3.0, 60.0))
+        return a, b, contacts
+
+    def diagnostics_value(self, key):
+        message = rospy.wait_for_message("/diagnostics", DiagnosticArray, 10.0)
+        for status in message.status:
+            for kv in status.values:
+                if kv.key == key:
+                    return kv.value
+        return None
+
+    def test_crash(self):
+        if self.scenario() != "crash":
+            return
+        a, b, _ = self.fly_into_each_other()
+        for v in (a, b):
+            self.assertLess(v.latest().pose.pose.position.z, 1e-6, "a crashed vehicle is not on the ground")
+        self.assertTrue(wait_until(lambda: self.diagnostics_value("crashed vehicles") == "2", 10.0))
+        # A reset brings the vehicle back and it flies again.
+        rospy.ServiceProxy("/uav0/sim/reset", Empty)()
+        a.fly_to(0.0, -1.0, 1.0)
+        self.assertTrue(a.wait_simulated(FLIGHT, 60.0))
+        self.assertLess(distance(a.latest(), (0.0, -1.0, 1.0)), ARRIVAL_TOLERANCE)
+
+    def test_push(self):
+        if self.scenario() != "push":
+            return
+        a, b, contacts = self.fly_into_each_other()
+        self.assertGreaterEqual(contacts.all()[-1].data, 1)
+        for v in (a, b):
+            self.assertGreater(v.latest().pose.pose.position.z, 0.5, "a pushed vehicle fell")
+        # The push keeps them apart: never much closer than two radii (0.3 m each).
+        pa, pb = a.latest().pose.pose.position, b.latest().pose.pose.position
+        self.assertGreater(math.hypot(pa.x - pb.x, pa.y - pb.y), 0.5)
+        self.assertEqual(self.diagnostics_value("crashed vehicles"), "0")
+
+    # -- a fleet in two processes --------------------------------------------------------
+    def test_fleet(self):
+        if self.scenario() != "fleet":
+            return
+        count = rospy.get_param("~count")
+        names = ["uav%d" % i for i in range(count)]
+        buffer = tf2_ros.Buffer()
+        self.listener = tf2_ros.TransformListener(buffer)  # kept: it listens while it lives
+        vehicles = {n: Vehicle("/" + n) for n in names}
+        for n, v in vehicles.items():
+            self.assertTrue(v.wait_ready(STARTUP_TIMEOUT), "%s did not come up" % n)
+        frames = [n + "/base_link" for n in names]
+        self.assertTrue(wait_until(lambda: all(buffer.can_transform("world", f, rospy.Time(0)) for f in frames), 20.0),
+                        "one tf tree does not hold every vehicle of both processes")
+        # The two processes publish their own vehicles (the publisher of each odom topic).
+        import rosgraph
+
+        master = rosgraph.Master("/test_swarm")
+        publishers = {topic: nodes for topic, nodes in master.getSystemState()[0]}
+        owners = {n: publishers["/%s/odom" % n] for n in names}
+        self.assertEqual(set(owners["uav0"]), {"/swarm_a"})
+        self.assertEqual(set(owners[names[-1]]), {"/swarm_b"})
+        for n, v in vehicles.items():
+            start = v.latest().pose.pose.position
+            v.fly_to(start.x, start.y, 1.0)
+        self.assertTrue(vehicles[names[-1]].wait_simulated(FLIGHT, 60.0))
+        for n, v in vehicles.items():
+            self.assertGreater(v.latest().pose.pose.position.z, 1.0 - ARRIVAL_TOLERANCE, n)
+
+    # -- bad parameters ------------------------------------------------------------------
+    def run_swarm(self, overrides):
+        import rosparam
+        import roslib.packages
+        import rospkg
+
+        root = rospkg.RosPack().get_path(PACKAGE)
+        target = "/bad/swarm"
+        rosparam.delete_param("/bad") if rosparam.list_params("/bad") else None
+        for path, ns in ((os.path.join(root, "config", "default.yaml"), target),
+                         (os.path.join(root, "config", "controller.yaml"), target + "/controller"),
+                         (os.path.join(root, "config", "swarm.yaml"), target)):
+            for params, _ in rosparam.load_file(path, default_namespace=ns):
+                rosparam.upload_params(ns, params)
+        with tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False) as f:
+            f.write(overrides)
+            path = f.name
+        try:
+            for params, _ in rosparam.load_file(path, default_namespace=target):
+                rosparam.upload_params(target, params)
+        finally:
+            os.unlink(path)
+        binary = roslib.packages.find_node(PACKAGE, "quadcopter_sim_swarm")[0]
+        result = subprocess.run([binary, "__ns:=/bad", "__name:=swarm"], stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT, timeout=30.0, universal_newlines=True)
+        return result.returncode, result.stdout
+
+    def test_bad_parameters(self):
+        if self.scenario() != "bad_parameters":
+            return
+        cases = [
+            ("grid: {count: 4}\noverrides: {uav2: {mass: -1.0}}\n", "/bad/swarm/overrides/uav2/mass", "vehicle uav2"),
+            ("grid: {count: 4}\noverrides: {uav1: {imu_rate: fast}}\n", "/bad/swarm/overrides/uav1/imu_rate",
+             "vehicle uav1"),
+            ("grid: {count: 3}\noverrides: {uav0: {controller: {position: {kp_xy: -1}}}}\n",
+             "/bad/swarm/overrides/uav0/controller/position/kp_xy", "vehicle uav0"),
+            ("grid: {count: 3}\noverrides: {uav7: {mass: 1.0}}\n", "/bad/swarm/overrides/uav7", "no vehicle"),
+        ]
+        for overrides, key, words in cases:
+            status, output = self.run_swarm(overrides)
+            self.assertNotEqual(status, 0, "the swarm ran with %r:\n%s" % (overrides, output))
+            self.assertIn(key, output, output)
+            self.assertIn(words, output, output)
+            self.assertIn("FATAL", output)
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_swarm")
+    rosunit.unitrun(PACKAGE, "test_swarm_" + rospy.get_param("~scenario"), SwarmTest, sys.argv)
