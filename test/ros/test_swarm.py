@@ -49,7 +49,7 @@ def rotor_speeds_message(speeds):
     from quadcopter_sim.msg import RotorSpeeds
 
     message = RotorSpeeds()
-    message.rotor_speeds = list(speeds)
+    message.angular_velocities = list(speeds)
     return message
 
 
@@ -101,7 +101,7 @@ class SwarmTest(unittest.TestCase):
     # -- lockstep: each vehicle bit-identical to a single node ---------------------------
     def test_lockstep(self):
         if self.scenario() != "lockstep":
-            return
+            self.skipTest("scenario lockstep only")
         from quadcopter_sim.msg import RotorSpeeds
 
         count = rospy.get_param("~count")
@@ -168,7 +168,7 @@ class SwarmTest(unittest.TestCase):
     # -- real time ---------------------------------------------------------------------
     def test_real_time(self):
         if self.scenario() != "real_time":
-            return
+            self.skipTest("scenario real_time only")
         names = ["uav%d" % i for i in range(rospy.get_param("~count"))]
         tf_messages = Recorder("/tf", TFMessage)
         vehicles = {n: Vehicle("/" + n) for n in names}
@@ -217,7 +217,7 @@ class SwarmTest(unittest.TestCase):
 
     def test_crash(self):
         if self.scenario() != "crash":
-            return
+            self.skipTest("scenario crash only")
         a, b, _ = self.fly_into_each_other()
         for v in (a, b):
             self.assertLess(v.latest().pose.pose.position.z, 1e-6, "a crashed vehicle is not on the ground")
@@ -230,7 +230,7 @@ class SwarmTest(unittest.TestCase):
 
     def test_push(self):
         if self.scenario() != "push":
-            return
+            self.skipTest("scenario push only")
         a, b, contacts = self.fly_into_each_other()
         self.assertGreaterEqual(contacts.all()[-1].data, 1)
         for v in (a, b):
@@ -243,7 +243,7 @@ class SwarmTest(unittest.TestCase):
     # -- a fleet in two processes --------------------------------------------------------
     def test_fleet(self):
         if self.scenario() != "fleet":
-            return
+            self.skipTest("scenario fleet only")
         count = rospy.get_param("~count")
         names = ["uav%d" % i for i in range(count)]
         buffer = tf2_ros.Buffer()
@@ -298,7 +298,7 @@ class SwarmTest(unittest.TestCase):
 
     def test_bad_parameters(self):
         if self.scenario() != "bad_parameters":
-            return
+            self.skipTest("scenario bad_parameters only")
         cases = [
             ("grid: {count: 4}\noverrides: {uav2: {mass: -1.0}}\n", "/bad/swarm/overrides/uav2/mass", "vehicle uav2"),
             ("grid: {count: 4}\noverrides: {uav1: {imu_rate: fast}}\n", "/bad/swarm/overrides/uav1/imu_rate",
