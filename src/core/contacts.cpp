@@ -45,14 +45,18 @@ std::int64_t cellCoordinate(double x, double cell)
   return static_cast<std::int64_t>(std::max(-kMaxCell, std::min(kMaxCell, c)));
 }
 
-/// The bucket of cell (x, y, z) in a table of mask + 1 buckets (a power of two):
-/// the spatial hash of Teschner et al. (2003), on unsigned arithmetic.
+/// The bucket of cell (x, y, z) in a table of mask + 1 buckets (a power of two): the
+/// coordinates mixed by large odd multipliers and a 64-bit finaliser (as splitmix64),
+/// so neighbouring cells of a regular formation spread over the table.
 std::uint32_t bucketOf(std::int64_t x, std::int64_t y, std::int64_t z, std::uint64_t mask)
 {
-  const std::uint64_t h = (static_cast<std::uint64_t>(x) * 73856093ULL) ^
-                          (static_cast<std::uint64_t>(y) * 19349663ULL) ^
-                          (static_cast<std::uint64_t>(z) * 83492791ULL);
-  return static_cast<std::uint32_t>((h ^ (h >> 29)) & mask);
+  std::uint64_t h = static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ULL ^
+                    static_cast<std::uint64_t>(y) * 0xC2B2AE3D27D4EB4FULL ^
+                    static_cast<std::uint64_t>(z) * 0x165667B19E3779F9ULL;
+  h ^= h >> 32;
+  h *= 0xD6E8FEB86659FD93ULL;
+  h ^= h >> 32;
+  return static_cast<std::uint32_t>(h & mask);
 }
 
 bool finite(const Eigen::Vector3d& p)

@@ -1,0 +1,163 @@
+#!/usr/bin/env python3
+"""How many vehicles one swarm process (quadcopter_sim_swarm) keeps in real time.
+
+For each count N: starts a master and one swarm of N vehicles on a 2 m grid, in real
+time at physics 1 kHz, odom 100 Hz, imu 200 Hz, tf 100 Hz, every vehicle flying with
+its in-process controller (each is sent a hover setpoint 1.5 m above its start, so
+every controller runs). After a warm-up it reads the swarm's /diagnostics twice,
+`--duration` wall seconds apart, and the process's CPU time (/proc/<pid>/stat) over the
+same window. A count keeps real time when the swarm (so every vehicle: they step
+together) achieves at least 99 % of its physics rate with no schedule reset.
+Nothing subscribes to the vehicles' topics (the figure is the simulator's own cost).
+
+Usage: benchmark/swarm.py [--counts 100 200 400 800 1000 1200] [--duration 15]
+(from a sourced workspace, with /usr/bin/python3). Prints one table and a summary.
+"""
+import argparse
+import os
+import random
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import rosgraph
+import roslib.packages
+import rosparam
+import rospkg
+import rospy
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped
+
+PHYSICS_RATE = 1000.0
+SPACING = 2.0
+TICKS = os.sysconf("SC_CLK_TCK")
+
+
+def cpu_seconds(pid):
+    with open("/proc/%d/stat" % pid) as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / TICKS  # utime + stime
+
+
+class Diagnostics(object):
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.latest = None
+        rospy.Subscriber("/diagnostics", DiagnosticArray, self.on_message, queue_size=100)
+
+    def on_message(self, message):
+        now = time.monotonic()
+        for status in message.status:
+            if status.hardware_id == "quadcopter_sim_swarm":
+                with self.lock:
+                    self.latest = (now, {kv.key: kv.value for kv in status.values})
+
+    def get(self):
+        with self.lock:
+            return self.latest
+
+
+def load(namespace, count):
+    root = rospkg.RosPack().get_path("quadcopter_sim")
+    for path, ns in ((os.path.join(root, "config", "default.yaml"), namespace),
+                     (os.path.join(root, "config", "controller.yaml"), namespace + "/controller"),
+                     (os.path.join(root, "config", "swarm.yaml"), namespace)):
+        for params, _ in rosparam.load_file(path, default_namespace=ns):
+            rosparam.upload_params(ns, params)
+    rosparam.set_param_raw(namespace + "/grid/count", count)
+    rosparam.set_param_raw(namespace + "/grid/spacing", SPACING)
+    rosparam.set_param_raw(namespace + "/controller/enabled", True)
+    # The rates of the target (those of config/default.yaml, stated here so they stay).
+    for key, value in (("physics_rate", PHYSICS_RATE), ("odom_rate", 100.0), ("imu_rate", 200.0), ("tf_rate", 100.0)):
+        rosparam.set_param_raw(namespace + "/" + key, value)
+
+
+def measure(count, duration, diagnostics):
+    load("/swarm", count)
+    binary = roslib.packages.find_node("quadcopter_sim", "quadcopter_sim_swarm")[0]
+    process = subprocess.Popen([binary, "__name:=swarm"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    publishers = []
+    try:
+        deadline = time.monotonic() + 60.0
+        while diagnostics.get() is None and time.monotonic() < deadline:
+            time.sleep(0.2)
+        if diagnostics.get() is None:
+            raise RuntimeError("the swarm of %d did not come up" % count)
+        columns = max(1, int(-(-count ** 0.5 // 1)))
+        for i in range(count):
+            p = rospy.Publisher("/uav%d/setpoint" % i, PoseStamped, queue_size=1, latch=True)
+            m = PoseStamped()
+            m.header.frame_id = "world"
+            m.pose.position.x = SPACING * (i % columns)
+            m.pose.position.y = SPACING * (i // columns)
+            m.pose.position.z = 1.5
+            m.pose.orientation.w = 1.0
+            p.publish(m)
+            publishers.append(p)
+        time.sleep(8.0)  # warm-up: setpoints delivered, take-off begun
+        t0, d0 = diagnostics.get()
+        c0 = cpu_seconds(process.pid)
+        load0 = os.getloadavg()[0]
+        time.sleep(duration)
+        t1, d1 = diagnostics.get()
+        c1 = cpu_seconds(process.pid)
+        load1 = os.getloadavg()[0]
+    finally:
+        for p in publishers:
+            p.unregister()
+        if process.poll() is None:
+            process.send_signal(signal.SIGINT)
+            try:
+                process.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait()
+        rosparam.delete_param("/swarm")
+    rate = (float(d1["physics steps"]) - float(d0["physics steps"])) / (t1 - t0)
+    resets = float(d1["schedule resets"]) - float(d0["schedule resets"])
+    cpu = (c1 - c0) / (t1 - t0)
+    return rate, resets, cpu, (load0 + load1) / 2.0
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--counts", type=int, nargs="+", default=[100, 200, 400, 800, 1000, 1200, 1600])
+    parser.add_argument("--duration", type=float, default=15.0, help="wall seconds measured per count")
+    args = parser.parse_args()
+    port = random.randint(20000, 40000)
+    os.environ["ROS_MASTER_URI"] = "http://localhost:%d" % port
+    master = subprocess.Popen(["rosmaster", "--core", "-p", str(port)], stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.time() + 20.0
+        while not rosgraph.is_master_online() and time.time() < deadline:
+            time.sleep(0.1)
+        rospy.init_node("swarm_benchmark", anonymous=True, disable_signals=True)
+        diagnostics = Diagnostics()
+        print("machine: %d CPUs, load %.1f at start; one swarm process, every vehicle with its in-process "
+              "controller; physics %g Hz, odom 100 Hz, imu 200 Hz, tf 100 Hz; %g s measured per count" %
+              (os.cpu_count(), os.getloadavg()[0], PHYSICS_RATE, args.duration))
+        print("vehicles  physics rate [Hz]  schedule resets  CPU [% of a core]  CPU per vehicle [us/s]  load  real time")
+        kept, lost = [], []
+        for count in args.counts:
+            diagnostics.latest = None
+            rate, resets, cpu, load_avg = measure(count, args.duration, diagnostics)
+            ok = rate >= 0.99 * PHYSICS_RATE and resets == 0
+            (kept if ok else lost).append(count)
+            print("%8d  %17.1f  %15d  %17.1f  %22.1f  %4.1f  %s" %
+                  (count, rate, resets, 100.0 * cpu, 1e6 * cpu / count, load_avg, "yes" if ok else "NO"))
+            sys.stdout.flush()
+            time.sleep(2.0)
+        below = [c for c in kept if not lost or c < min(lost)]
+        print("SUMMARY: real time kept up to %s vehicles; lost at %s" %
+              (max(below) if below else 0, min(lost) if lost else "none of the counts tried"))
+    finally:
+        rospy.signal_shutdown("done")
+        master.send_signal(signal.SIGINT)
+        master.wait(timeout=20)
+
+
+if __name__ == "__main__":
+    main()
