@@ -17,6 +17,8 @@
   <build_export_depend>eigen</build_export_depend>
   <build_depend>message_generation</build_depend>
   <build_depend>tf2_eigen</build_depend>
+  <!-- The swarm's contact search (k-d tree), header-only, in the core's implementation. -->
+  <build_depend>nanoflann</build_depend>
 
   <depend>diagnostic_updater</depend>
   <depend>geometry_msgs</depend>

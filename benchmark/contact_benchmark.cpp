@@ -1,6 +1,6 @@
 // The swarm's contact search, per physics step: the core's uniform grid hash
-// (ContactFinder) against a nanoflann k-d tree rebuilt every step
-// (contact_kdtree.h), for 100 to 4000 vehicles of radius 0.3 m. Two layouts:
+// (ContactFinder) against the nanoflann k-d tree rebuilt every step
+// (KdTreeContactFinder, the one the swarm uses), for 100 to 4000 vehicles of radius 0.3 m. Two layouts:
 // "formation", the vehicles on a square grid of 1 m spacing with 0.3 m of random
 // jitter (a few touch), and "cloud", uniformly random in a box with the same
 // density in 3-D. docs/benchmarks.md has the figures and the choice.
@@ -12,7 +12,6 @@
 
 #include <benchmark/benchmark.h>
 
-#include "contact_kdtree.h"
 #include "quadcopter_sim/contacts.h"
 
 namespace

@@ -3,17 +3,21 @@
 // closer than 2 r. Not part of the paper's model (which has one vehicle); the
 // response is a choice of the user (ContactResponse).
 //
-// Candidate pairs come from a uniform grid hash (cells of edge 2 r, so a touching
-// pair lies in the same or in adjacent cells). A k-d tree (nanoflann) was measured
-// against it and is slower at every swarm size of interest, because the tree has to
-// be rebuilt at every step while the grid is one counting sort
-// (benchmark/contact_benchmark.cpp, docs/benchmarks.md).
+// Two spatial indexes find the candidate pairs: a k-d tree (nanoflann, Debian
+// libnanoflann-dev), rebuilt at every step, and a uniform grid hash (cells of edge 2 r,
+// so a touching pair lies in the same or in adjacent cells). Measured against each
+// other (benchmark/contact_benchmark.cpp, docs/benchmarks.md) they cost the same up to
+// a few hundred vehicles, and from 1000 vehicles on the tree is 2-4 times cheaper (the
+// grid's 27 random bucket lookups per vehicle leave the L1 cache), so the swarm uses
+// KdTreeContactFinder. nanoflann is used in the implementation only: this header is
+// Eigen and the standard library.
 //
 // ROS-free; deterministic: the pairs come out sorted by (first, second), whatever
 // the order of the hash buckets.
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -46,7 +50,8 @@ enum class ContactResponse
 bool parseContactResponse(const std::string& name, ContactResponse* response);
 const char* toString(ContactResponse response);
 
-/// Finds the touching pairs among N spheres of radius r with a uniform grid hash.
+/// Finds the touching pairs among N spheres of radius r with a uniform grid hash (the
+/// measured alternative to KdTreeContactFinder).
 /// Holds its buffers, so find() allocates only when the swarm grows or when more
 /// pairs touch than ever before.
 class ContactFinder
@@ -71,8 +76,29 @@ class ContactFinder
   std::vector<std::uint8_t> finite_;
 };
 
+/// The same search on a k-d tree (nanoflann), rebuilt at every call: the one the swarm uses.
+class KdTreeContactFinder
+{
+ public:
+  /// `radius`: r [m], > 0 and finite (throws std::invalid_argument otherwise).
+  explicit KdTreeContactFinder(double radius);
+  ~KdTreeContactFinder();
+  KdTreeContactFinder(KdTreeContactFinder&&) noexcept;
+  KdTreeContactFinder& operator=(KdTreeContactFinder&&) noexcept;
+
+  /// Same contract as ContactFinder::find.
+  void find(const std::vector<Eigen::Vector3d>& positions, std::vector<ContactPair>* pairs);
+
+  double radius() const { return radius_; }
+
+ private:
+  struct Index;
+  double radius_;
+  std::unique_ptr<Index> index_;
+};
+
 /// Every touching pair by testing all N (N - 1) / 2 pairs: the reference the
-/// grid is tested against.
+/// indexes are tested against.
 std::vector<ContactPair> findContactsBruteForce(const std::vector<Eigen::Vector3d>& positions, double radius);
 
 /// One body of an elastic push: its mass [kg], position [m] and velocity [m/s] in

@@ -121,7 +121,7 @@ class SwarmCoupling
 
   std::vector<Member> members_;
   SwarmContactOptions contact_options_;
-  std::unique_ptr<ContactFinder> finder_;
+  std::unique_ptr<KdTreeContactFinder> finder_;
   std::vector<Eigen::Vector3d> positions_;
   std::vector<ContactPair> contacts_;
   std::vector<ContactPair> previous_contacts_;

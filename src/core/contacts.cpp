@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
+
+#include <nanoflann.hpp>
 
 namespace quadcopter_sim
 {
@@ -150,6 +153,74 @@ void ContactFinder::find(const std::vector<Eigen::Vector3d>& positions, std::vec
         }
     // The partners of i come bucket by bucket; sort them so the result does not
     // depend on the hash.
+    std::sort(pairs->begin() + static_cast<std::ptrdiff_t>(first_pair), pairs->end());
+  }
+}
+
+// ---------------------------------------------------------------------------
+// The k-d tree.
+
+struct KdTreeContactFinder::Index
+{
+  /// nanoflann's view of the finite positions.
+  struct Cloud
+  {
+    const std::vector<Eigen::Vector3d>* points = nullptr;
+    const std::vector<std::uint32_t>* finite = nullptr;  ///< indices of the finite positions
+    std::size_t kdtree_get_point_count() const { return finite->size(); }
+    double kdtree_get_pt(std::size_t k, std::size_t axis) const { return (*points)[(*finite)[k]][axis]; }
+    template <class Box>
+    bool kdtree_get_bbox(Box& /*box*/) const
+    {
+      return false;  // nanoflann computes it
+    }
+  };
+  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3, std::size_t>;
+
+  std::vector<std::uint32_t> finite;
+  std::vector<std::pair<std::size_t, double>> matches;
+};
+
+KdTreeContactFinder::KdTreeContactFinder(double radius) : radius_(radius), index_(std::make_unique<Index>())
+{
+  if (!(radius > 0.0) || !std::isfinite(radius) || !std::isfinite(2.0 * radius))
+    throw std::invalid_argument("contact radius must be a finite number > 0 [m], got " + std::to_string(radius));
+}
+
+KdTreeContactFinder::~KdTreeContactFinder() = default;
+KdTreeContactFinder::KdTreeContactFinder(KdTreeContactFinder&&) noexcept = default;
+KdTreeContactFinder& KdTreeContactFinder::operator=(KdTreeContactFinder&&) noexcept = default;
+
+void KdTreeContactFinder::find(const std::vector<Eigen::Vector3d>& positions, std::vector<ContactPair>* pairs)
+{
+  pairs->clear();
+  Index& index = *index_;
+  index.finite.clear();
+  for (std::size_t i = 0; i < positions.size(); ++i)
+    if (finite(positions[i]))
+      index.finite.push_back(static_cast<std::uint32_t>(i));
+  if (index.finite.size() < 2)
+    return;
+  Index::Cloud cloud;
+  cloud.points = &positions;
+  cloud.finite = &index.finite;
+  // The positions move every step: the tree is rebuilt every time (N log N).
+  Index::Tree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+  tree.buildIndex();
+  const double contact2 = 4.0 * radius_ * radius_;  // nanoflann's L2_Simple radius is squared
+  nanoflann::SearchParams params;
+  params.sorted = false;
+  for (std::uint32_t i : index.finite)
+  {
+    index.matches.clear();
+    tree.radiusSearch(positions[i].data(), contact2, index.matches, params);
+    const std::size_t first_pair = pairs->size();
+    for (const auto& match : index.matches)
+    {
+      const std::uint32_t j = index.finite[match.first];
+      if (j > i)
+        pairs->push_back({ i, j });
+    }
     std::sort(pairs->begin() + static_cast<std::ptrdiff_t>(first_pair), pairs->end());
   }
 }

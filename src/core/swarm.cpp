@@ -64,7 +64,7 @@ SwarmCoupling::SwarmCoupling(const std::vector<SwarmVehicleSetup>& setups, const
     members_.push_back(std::move(m));
   }
   if (contacts.enabled)
-    finder_ = std::make_unique<ContactFinder>(contacts.radius);
+    finder_ = std::make_unique<KdTreeContactFinder>(contacts.radius);
   positions_.resize(members_.size());
 }
 

@@ -1,5 +1,5 @@
-// Vehicle-vehicle contacts: the grid hash (and the k-d tree it was measured
-// against) find exactly the pairs of the brute force, in sorted order; the elastic
+// Vehicle-vehicle contacts: the k-d tree and the grid hash find exactly the pairs
+// of the brute force, in sorted order; the elastic
 // push conserves momentum and kinetic energy.
 #include <cmath>
 #include <limits>
@@ -9,7 +9,6 @@
 
 #include <gtest/gtest.h>
 
-#include "../../benchmark/contact_kdtree.h"
 #include "quadcopter_sim/contacts.h"
 #include "test_util.h"
 
@@ -86,7 +85,10 @@ TEST(ContactFinder, NonFiniteAndFarPositionsTouchNothingWrongly)
     Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(1e300, 0, 0), Eigen::Vector3d(1e300, 0, 0),
   };
   ContactFinder grid(0.3);
+  KdTreeContactFinder tree(0.3);
   std::vector<ContactPair> pairs;
+  tree.find(positions, &pairs);
+  EXPECT_EQ(pairs, findContactsBruteForce(positions, 0.3));
   grid.find(positions, &pairs);
   // (1, 3) near the origin, and the two vehicles at the same far point.
   EXPECT_EQ(pairs, findContactsBruteForce(positions, 0.3));
@@ -101,6 +103,8 @@ TEST(ContactFinder, RejectsABadRadius)
   EXPECT_THROW(ContactFinder(-1.0), std::invalid_argument);
   EXPECT_THROW(ContactFinder(std::numeric_limits<double>::quiet_NaN()), std::invalid_argument);
   EXPECT_THROW(ContactFinder(std::numeric_limits<double>::infinity()), std::invalid_argument);
+  EXPECT_THROW(KdTreeContactFinder(0.0), std::invalid_argument);
+  EXPECT_THROW(KdTreeContactFinder(std::numeric_limits<double>::quiet_NaN()), std::invalid_argument);
 }
 
 TEST(ContactResponse, ParsesItsNames)
