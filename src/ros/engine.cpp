@@ -57,7 +57,7 @@ VehicleConfig vehicleConfig(const SimulatorConfig& config, bool lockstep)
 
 Engine::Engine(std::vector<Vehicle> vehicles, std::vector<VehicleDescription> descriptions,
                const EngineOptions& options)
-  : vehicles_(std::move(vehicles)), descriptions_(std::move(descriptions)), options_(options), markers_(options.markers)
+  : vehicles_(std::move(vehicles)), descriptions_(std::move(descriptions)), options_(options), paused_(options.start_paused), markers_(options.markers)
 {
   if (vehicles_.empty())
     throw std::invalid_argument("the engine needs at least one vehicle");
@@ -212,16 +212,22 @@ void Engine::apply(EngineInput& input)
   const bool was_timed_out = v.timedOut();
   const InputResult result = v.setCommand(input.command);
   const Eigen::Vector4d& c = input.command;
+  // The reason without its "rejected: " / "clamped: " (the message says it).
+  const auto detail = [&result]
+  {
+    const std::string::size_type colon = result.reason.find(": ");
+    return colon == std::string::npos ? result.reason : result.reason.substr(colon + 2);
+  };
   if (result.status == InputStatus::kRejected)
   {
     if (log.allow(NamedLog::kRejectedCommand, 1.0))
-      log.warn("%s [%g, %g, %g, %g] (%llu rejected so far); keeping the previous command", result.reason.c_str(), c[0],
-               c[1], c[2], c[3], static_cast<unsigned long long>(v.counters().rejected_commands));
+      log.warn("rejected a rotor command: %s (%llu rejected so far)", detail().c_str(),
+               static_cast<unsigned long long>(v.counters().rejected_commands));
     return;
   }
   if (result.status == InputStatus::kClamped && log.allow(NamedLog::kClampedCommand, 1.0))
-    log.warn("%s [%g, %g, %g, %g] (%llu clamped so far)", result.reason.c_str(), c[0], c[1], c[2], c[3],
-             static_cast<unsigned long long>(v.counters().clamped_commands));
+    log.warn("clamped a rotor command [%g, %g, %g, %g]: %s (%llu clamped so far)", c[0], c[1], c[2], c[3],
+             detail().c_str(), static_cast<unsigned long long>(v.counters().clamped_commands));
   if (was_timed_out)
     log.info("rotor commands resumed");
 }
@@ -296,6 +302,8 @@ void Engine::emit(std::uint64_t step, const std::chrono::steady_clock::time_poin
       // The sensor models advance one sample per output, in step order, so a seed
       // gives the same samples in every front end.
       vehicles_[i].sample(out.due, &out.sample);
+      out.imu_model = out.sample.noisy ? &vehicles_[i].imuModel() : &truth_imu_;
+      out.odometry_model = out.sample.noisy ? &vehicles_[i].odometryModel() : &truth_odometry_;
       any = true;
     }
   }
@@ -326,18 +334,29 @@ void Engine::advance(std::uint64_t target, const std::chrono::steady_clock::time
   for (Queue::Entry& e : incoming_)
     pending_.push_back(std::move(e));
   incoming_.clear();
+  // Only the steps with an output due are looked at (most are not: at the default
+  // rates four in five).
+  std::uint64_t next_output = nextOutputStep(steps_);
   while (true)
   {
-    while (!pending_.empty() && pending_.front().step <= steps_)
+    if (!pending_.empty() && pending_.front().step <= steps_)
     {
-      Queue::Entry entry = std::move(pending_.front());
-      pending_.pop_front();
-      apply(entry.input);
+      while (!pending_.empty() && pending_.front().step <= steps_)
+      {
+        Queue::Entry entry = std::move(pending_.front());
+        pending_.pop_front();
+        apply(entry.input);
+      }
+      next_output = nextOutputStep(steps_);  // an input may have switched the markers
     }
     if (paused_ || steps_ >= target)
       break;
     stepAll();
-    emit(steps_, steps_ == target ? deadline : nullptr);
+    if (steps_ == next_output)
+    {
+      emit(steps_, steps_ == target ? deadline : nullptr);
+      next_output = nextOutputStep(steps_);
+    }
   }
   if (paused_ && steps_ < target)
   {
@@ -430,6 +449,18 @@ void Engine::setMarkersEnabled(bool on)
       [on](Engine& engine)
       {
         engine.enableMarkers(on);
+        return true;
+      });
+}
+
+void Engine::setNoiseEnabled(bool on)
+{
+  call<bool>(
+      [on](Engine& engine)
+      {
+        for (Vehicle& v : engine.vehicles_)
+          v.setNoiseEnabled(on);
+        engine.logs_.front().info("sensor noise %s", on ? "on" : "off");
         return true;
       });
 }
