@@ -104,6 +104,7 @@ include_directories(SYSTEM ${EIGEN3_INCLUDE_DIRS} ${catkin_INCLUDE_DIRS})
 # ---------------------------------------------------------------------------
 # The ROS-free physics core: Eigen and the standard library only.
 add_library(${PROJECT_NAME}_core
+  src/core/contacts.cpp
   src/core/controller.cpp
   src/core/flight_controller.cpp
   src/core/imu_model.cpp
@@ -112,6 +113,7 @@ add_library(${PROJECT_NAME}_core
   src/core/rotation.cpp
   src/core/simulator.cpp
   src/core/state.cpp
+  src/core/swarm.cpp
   src/core/vehicle.cpp
   src/core/wall_clock_schedule.cpp
 )
@@ -137,6 +139,8 @@ add_library(${PROJECT_NAME}_ros
   src/ros/simulator_node.cpp
   src/ros/simulator_reconfigure.cpp
   src/ros/simulator_services.cpp
+  src/ros/swarm_config.cpp
+  src/ros/swarm_node.cpp
   src/ros/wall_clock_pacer.cpp
 )
 target_link_libraries(${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES})
@@ -144,6 +148,10 @@ add_dependencies(${PROJECT_NAME}_ros ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catki
 
 add_executable(${PROJECT_NAME}_node src/ros/simulator_node_main.cpp)
 target_link_libraries(${PROJECT_NAME}_node ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
+
+# The swarm: N vehicles in one process, one physics thread (in-process controllers, contacts).
+add_executable(${PROJECT_NAME}_swarm src/ros/swarm_node_main.cpp)
+target_link_libraries(${PROJECT_NAME}_swarm ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
 
 # The reference controller: odom + setpoint in, rotor speed commands out.
 add_executable(${PROJECT_NAME}_controller src/ros/controller_node_main.cpp)
@@ -153,6 +161,7 @@ target_link_libraries(${PROJECT_NAME}_controller ${PROJECT_NAME}_ros ${catkin_LI
 add_library(${PROJECT_NAME}_nodelets
   src/ros/controller_nodelet.cpp
   src/ros/simulator_nodelet.cpp
+  src/ros/swarm_nodelet.cpp
 )
 target_link_libraries(${PROJECT_NAME}_nodelets ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
 
@@ -174,7 +183,7 @@ add_executable(${PROJECT_NAME}_parameter_docs src/ros/parameter_docs_main.cpp)
 target_link_libraries(${PROJECT_NAME}_parameter_docs ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
 
 # ---------------------------------------------------------------------------
-install(TARGETS ${PROJECT_NAME}_controller ${PROJECT_NAME}_core ${PROJECT_NAME}_node ${PROJECT_NAME}_nodelets ${PROJECT_NAME}_offline ${PROJECT_NAME}_offline_tool ${PROJECT_NAME}_parameter_docs ${PROJECT_NAME}_ros
+install(TARGETS ${PROJECT_NAME}_controller ${PROJECT_NAME}_core ${PROJECT_NAME}_node ${PROJECT_NAME}_nodelets ${PROJECT_NAME}_offline ${PROJECT_NAME}_offline_tool ${PROJECT_NAME}_parameter_docs ${PROJECT_NAME}_ros ${PROJECT_NAME}_swarm
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
@@ -208,6 +217,10 @@ if(benchmark_FOUND)
   #catkin_lint: ignore uninstalled_target
   add_executable(${PROJECT_NAME}_core_benchmark EXCLUDE_FROM_ALL benchmark/core_benchmark.cpp)
   target_link_libraries(${PROJECT_NAME}_core_benchmark ${PROJECT_NAME}_core benchmark::benchmark)
+  # The swarm's contact search: the core's grid hash against a nanoflann k-d tree.
+  #catkin_lint: ignore_once uninstalled_target
+  add_executable(${PROJECT_NAME}_contact_benchmark EXCLUDE_FROM_ALL benchmark/contact_benchmark.cpp)
+  target_link_libraries(${PROJECT_NAME}_contact_benchmark ${PROJECT_NAME}_core benchmark::benchmark)
 endif()
 
 # ---------------------------------------------------------------------------
@@ -222,6 +235,8 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_controller.cpp
     test/core/test_flight_controller.cpp
     test/core/test_imu_model.cpp
+    test/core/test_contacts.cpp
+    test/core/test_swarm.cpp
     test/core/test_output_schedule.cpp
     test/core/test_vehicle.cpp
     test/core/test_wall_clock_schedule.cpp
@@ -241,6 +256,7 @@ if(CATKIN_ENABLE_TESTING)
     test/ros/test_reconfigure.cpp
     test/ros/test_simulator_config.cpp
     test/ros/test_offline_units.cpp
+    test/ros/test_swarm_config.cpp
   )
   target_compile_definitions(test_ros_units PRIVATE QUADCOPTER_SIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(test_ros_units ${PROJECT_NAME}_offline ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
@@ -308,6 +324,14 @@ if(CATKIN_ENABLE_TESTING)
   # Each command level of the controller, and arming (test/ros/test_levels.py).
   foreach(scenario velocity attitude body_rates rotor_speeds arming)
     add_rostest(test/ros/levels_${scenario}.test DEPENDENCIES ${PROJECT_NAME}_node ${PROJECT_NAME}_controller)
+  endforeach()
+  # The swarm node: 20 vehicles in lockstep against a single node, real time, contacts,
+  # bad per-vehicle parameters.
+  foreach(model newton_euler euler_lagrange)
+    add_rostest(test/ros/swarm_lockstep.test ARGS model:=${model} DEPENDENCIES ${PROJECT_NAME}_node ${PROJECT_NAME}_swarm)
+  endforeach()
+  foreach(scenario real_time nodelet crash push bad_parameters fleet)
+    add_rostest(test/ros/swarm_${scenario}.test DEPENDENCIES ${PROJECT_NAME}_swarm ${PROJECT_NAME}_nodelets)
   endforeach()
   # The nodelet build flies the same take-off.
   add_rostest(test/ros/nodelet_takeoff.test DEPENDENCIES ${PROJECT_NAME}_nodelets)

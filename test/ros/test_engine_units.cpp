@@ -307,18 +307,20 @@ TEST(Engine, APauseInsideABatchStopsThereAndLaterInputsWaitForIt)
 
 TEST(Engine, StepHooksRunAroundEveryPhysicsStep)
 {
+  // Records the vehicles' step count before and after every physics step.
+  struct Recorder : StepHook
+  {
+    std::vector<std::uint64_t> before, after;
+    void beforeStep(std::vector<Vehicle>& vehicles) override { before.push_back(vehicles.at(0).stepCount()); }
+    void afterStep(std::vector<Vehicle>& vehicles) override { after.push_back(vehicles.at(0).stepCount()); }
+  } recorder;
   Engine engine(oneVehicleEngine());
-  std::vector<std::uint64_t> before, after;
-  engine.setStepHooks([&](Engine&, std::uint64_t done) { before.push_back(done); },
-                      [&](Engine& e, std::uint64_t done)
-                      {
-                        after.push_back(done);
-                        EXPECT_EQ(e.vehicle(0).stepCount(), done);
-                      });
+  engine.setStepHook(&recorder);
   engine.begin();
   engine.advance(3);
-  EXPECT_EQ(before, (std::vector<std::uint64_t> { 0, 1, 2 }));
-  EXPECT_EQ(after, (std::vector<std::uint64_t> { 1, 2, 3 }));
+  EXPECT_EQ(recorder.before, (std::vector<std::uint64_t> { 0, 1, 2 }));
+  EXPECT_EQ(recorder.after, (std::vector<std::uint64_t> { 1, 2, 3 }));
+  EXPECT_EQ(engine.steps(), 3u);
 }
 
 TEST(LockstepPacer, APeriodNeedsACommandOfEveryVehicle)

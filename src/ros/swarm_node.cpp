@@ -1,0 +1,351 @@
+#include "quadcopter_sim/ros/swarm_node.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <boost/make_shared.hpp>
+#include <std_msgs/UInt64.h>
+
+#include "quadcopter_sim/ros/controller_node.h"
+#include "quadcopter_sim/ros/conversions.h"
+#include "quadcopter_sim/ros/external_clock_pacer.h"
+#include "quadcopter_sim/ros/lockstep_pacer.h"
+#include "quadcopter_sim/ros/wall_clock_pacer.h"
+
+namespace quadcopter_sim
+{
+namespace ros_layer
+{
+namespace
+{
+SwarmConfig loadOrThrow(const ros::NodeHandle& private_nh)
+{
+  XmlRpc::XmlRpcValue tree;
+  if (!private_nh.getParam("", tree))
+    tree = XmlRpc::XmlRpcValue();
+  SwarmConfig config;
+  const std::vector<ConfigProblem> problems = loadSwarmConfig(tree, private_nh.getNamespace(), &config);
+  if (!problems.empty())
+    throw SwarmConfigError("invalid parameters (" + std::to_string(problems.size()) + "):\n" +
+                           formatConfigProblems(problems));
+  for (const std::string& key : unknownSwarmKeys(tree, private_nh.getNamespace()))
+    ROS_WARN_NAMED("swarm", "quadcopter_sim swarm: ignoring unknown parameter %s (a typo?)", key.c_str());
+  return config;
+}
+
+std::vector<SwarmVehicleSetup> setupsOf(const SwarmConfig& config)
+{
+  std::vector<SwarmVehicleSetup> setups;
+  for (const SwarmVehicleConfig& v : config.vehicles)
+  {
+    setups.push_back(toSwarmVehicleSetup(v));
+    // One tf tree: the vehicle's frame under its name.
+    setups.back().vehicle.base_frame = v.name + "/" + v.simulator.base_frame;
+  }
+  return setups;
+}
+}  // namespace
+
+SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_nh)
+  : nh_(nh)
+  , private_nh_(private_nh)
+  , config_(loadOrThrow(private_nh))
+  , timing_(config_.vehicles.front().simulator)
+  , setups_(setupsOf(config_))
+  , coupling_(setups_, config_.contacts)
+{
+  std::vector<VehicleDescription> descriptions;
+  std::vector<ros::NodeHandle> handles;
+  bool odometry_sensor = false;
+  for (std::size_t i = 0; i < config_.vehicles.size(); ++i)
+  {
+    const SwarmVehicleConfig& v = config_.vehicles[i];
+    handles.emplace_back(nh_, v.name);
+    VehicleDescription d;
+    d.ns = handles.back().getNamespace();
+    d.world_frame = v.simulator.world_frame;
+    d.base_frame = setups_[i].vehicle.base_frame;
+    d.marker_ns = v.name;
+    d.params = v.simulator.params;
+    descriptions.push_back(d);
+    odometry_sensor = odometry_sensor || v.simulator.odometry_sensor_enabled;
+  }
+  EngineOptions options;
+  options.clock = timing_.publish_clock;
+  options.clock_rate = timing_.clock_rate;
+  options.markers = timing_.markers_enabled;
+  options.markers_rate = timing_.markers_rate;
+  try
+  {
+    engine_ = std::make_unique<Engine>(makeVehicles(setups_), descriptions, options);
+  }
+  catch (const std::invalid_argument& error)
+  {
+    throw SwarmConfigError(error.what());
+  }
+  PublisherSinkOptions sink_options;
+  sink_options.queue_size = timing_.output_queue_size;
+  sink_options.odometry_sensor = odometry_sensor;
+  sink_options.markers = timing_.markers_enabled;
+  sink_options.markers_topic = "markers";  // on the private handle: ~markers, one array for every airframe
+  sink_options.clock = timing_.publish_clock;
+  sink_ = std::make_unique<RosPublisherSink>(handles, private_nh_, descriptions, sink_options);
+  engine_->addSink(sink_.get());
+  engine_->setStepHook(this);
+
+  if (timing_.lockstep)
+    pacer_ = std::make_unique<LockstepPacer>(static_cast<std::uint64_t>(timing_.lockstep_steps), engine_->size());
+  else if (timing_.publish_clock || !ros::Time::isSimTime())
+    pacer_ = std::make_unique<WallClockPacer>(timing_.options.time_step, timing_.real_time_factor,
+                                              timing_.lossless_real_time_factor, timing_.publish_clock);
+  else
+    pacer_ = std::make_unique<ExternalClockPacer>(nh_, engine_.get());
+  engine_->setPacer(pacer_.get());
+  if (timing_.start_paused)
+    engine_->post([](Engine& e) { e.pauseNow(true); }, false);
+
+  io_.resize(config_.vehicles.size());
+  for (std::size_t i = 0; i < config_.vehicles.size(); ++i)
+  {
+    ros::NodeHandle& vnh = handles[i];
+    ros::NodeHandle sim_nh(vnh, "sim");
+    VehicleIo& io = io_[i];
+    // A vehicle flown by its in-process controller takes setpoints; the others rotor commands.
+    if (config_.vehicles[i].controller_enabled)
+      io.setpoint_sub = vnh.subscribe<geometry_msgs::PoseStamped>(
+          "setpoint", 10, [this, i](const geometry_msgs::PoseStamped::ConstPtr& m) { onSetpoint(i, m); });
+    else
+      io.command_sub = vnh.subscribe<RotorSpeeds>(
+          "command/rotor_speeds", 100, [this, i](const RotorSpeeds::ConstPtr& m) { onCommand(i, m); },
+          ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+    io.reset_srv = sim_nh.advertiseService<std_srvs::Empty::Request, std_srvs::Empty::Response>(
+        "reset", [this, i](std_srvs::Empty::Request&, std_srvs::Empty::Response&) { return onVehicleReset(i); });
+    io.set_state_srv = sim_nh.advertiseService<SetState::Request, SetState::Response>(
+        "set_state", [this, i](SetState::Request& q, SetState::Response& r) { return onSetState(i, q, r); });
+  }
+  contacts_pub_ = private_nh_.advertise<std_msgs::UInt64>("contacts", 1, true);
+  contacts_pub_.publish(boost::make_shared<std_msgs::UInt64>());
+  pause_srv_ = private_nh_.advertiseService<std_srvs::Empty::Request, std_srvs::Empty::Response>(
+      "pause", [this](std_srvs::Empty::Request&, std_srvs::Empty::Response&)
+      {
+        engine_->setPaused(true);
+        return true;
+      });
+  unpause_srv_ = private_nh_.advertiseService<std_srvs::Empty::Request, std_srvs::Empty::Response>(
+      "unpause", [this](std_srvs::Empty::Request&, std_srvs::Empty::Response&)
+      {
+        engine_->setPaused(false);
+        return true;
+      });
+  reset_srv_ = private_nh_.advertiseService("reset", &SwarmNode::onReset, this);
+
+  diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh_, private_nh_);
+  diagnostics_->setHardwareID("quadcopter_sim_swarm");
+  diagnostics_->add("swarm", this, &SwarmNode::diagnose);
+  diagnostics_timer_ =
+      nh_.createWallTimer(ros::WallDuration(0.5), [this](const ros::WallTimerEvent&) { diagnostics_->force_update(); });
+
+  std::size_t controlled = 0;
+  for (const SwarmVehicleConfig& v : config_.vehicles)
+    controlled += v.controller_enabled ? 1 : 0;
+  ROS_INFO_NAMED("swarm",
+                 "quadcopter_sim swarm: %zu vehicles (of a fleet of %zu; %zu with in-process controllers), physics "
+                 "%g Hz, %s, contacts %s",
+                 config_.vehicles.size(), config_.fleet_size, controlled, timing_.physics_rate, pacer_->description(),
+                 config_.contacts.enabled ? toString(config_.contacts.response) : "off");
+}
+
+SwarmNode::~SwarmNode()
+{
+  stop();
+}
+
+void SwarmNode::start()
+{
+  engine_->start(pacer_.get());
+}
+
+void SwarmNode::stop()
+{
+  if (engine_)
+    engine_->stop();
+}
+
+// ---------------------------------------------------------------------------
+// Around each step, on the physics thread.
+
+void SwarmNode::beforeStep(std::vector<Vehicle>& vehicles)
+{
+  coupling_.beforeStep(vehicles);
+}
+
+void SwarmNode::afterStep(std::vector<Vehicle>& vehicles)
+{
+  coupling_.afterStep(vehicles);
+  if (coupling_.contactCount() != published_contacts_)
+  {
+    published_contacts_ = coupling_.contactCount();
+    auto message = boost::make_shared<std_msgs::UInt64>();
+    message->data = published_contacts_;
+    contacts_pub_.publish(message);
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Inputs: queued; the physics thread applies them.
+
+void SwarmNode::onCommand(std::size_t vehicle, const RotorSpeeds::ConstPtr& message)
+{
+  engine_->submitCommand(vehicle, fromRotorSpeeds(*message));
+}
+
+void SwarmNode::onSetpoint(std::size_t vehicle, const geometry_msgs::PoseStamped::ConstPtr& message)
+{
+  Setpoint setpoint;
+  if (!setpointFromPose(message->pose, &setpoint) ||
+      (!message->header.frame_id.empty() && message->header.frame_id != timing_.world_frame))
+  {
+    ++rejected_setpoints_;
+    engine_->log(vehicle).warn("setpoint rejected: non-finite, a bad orientation, or a frame other than \"%s\"",
+                               timing_.world_frame.c_str());
+    return;
+  }
+  engine_->post(
+      [this, vehicle, setpoint](Engine& engine)
+      {
+        const SetpointStatus status = coupling_.setSetpoint(vehicle, setpoint);
+        if (status != SetpointStatus::kAccepted)
+        {
+          ++rejected_setpoints_;
+          engine.log(vehicle).warn("setpoint %s", toString(status));
+        }
+      },
+      false, vehicle);
+}
+
+bool SwarmNode::onVehicleReset(std::size_t vehicle)
+{
+  engine_->call<bool>(
+      [this, vehicle](Engine& engine)
+      {
+        engine.vehicle(vehicle).reset();
+        coupling_.onReset(vehicle);
+        if (engine.pacer())
+          engine.pacer()->onReset(engine, vehicle);
+        engine.log(vehicle).info("reset to the initial state at simulated time %.6f s", engine.time());
+        return true;
+      },
+      5.0, vehicle);
+  return true;
+}
+
+bool SwarmNode::onReset(std_srvs::Empty::Request&, std_srvs::Empty::Response&)
+{
+  engine_->call<bool>(
+      [this](Engine& engine)
+      {
+        for (std::size_t i = 0; i < engine.size(); ++i)
+        {
+          engine.vehicle(i).reset();
+          coupling_.onReset(i);
+          if (engine.pacer())
+            engine.pacer()->onReset(engine, i);
+        }
+        return true;
+      });
+  ROS_INFO_NAMED("swarm", "quadcopter_sim swarm: every vehicle reset to its initial state");
+  return true;
+}
+
+bool SwarmNode::onSetState(std::size_t vehicle, SetState::Request& request, SetState::Response& response)
+{
+  StateRequest state;
+  const auto& p = request.pose.position;
+  const auto& o = request.pose.orientation;
+  state.position = Eigen::Vector3d(p.x, p.y, p.z);
+  state.orientation = Eigen::Quaterniond(o.w, o.x, o.y, o.z);
+  state.body_velocity = Eigen::Vector3d(request.twist.linear.x, request.twist.linear.y, request.twist.linear.z);
+  state.body_rates = Eigen::Vector3d(request.twist.angular.x, request.twist.angular.y, request.twist.angular.z);
+  state.rotor_speeds = Eigen::Vector4d(request.rotor_speeds[0], request.rotor_speeds[1], request.rotor_speeds[2],
+                                       request.rotor_speeds[3]);
+  const InputResult result = engine_->call<InputResult>(
+      [vehicle, state](Engine& engine) { return engine.vehicle(vehicle).setState(state); }, 5.0, vehicle);
+  response.success = result.applied();
+  response.message = result.applied() ? "state set" : result.reason;
+  if (!result.applied())
+    engine_->log(vehicle).warn("set_state %s", result.reason.c_str());
+  return true;
+}
+
+void SwarmNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status)
+{
+  struct Snapshot
+  {
+    double time = 0.0;
+    std::uint64_t steps = 0, contacts = 0, crashes = 0, pushes = 0, touching = 0, crashed = 0;
+    std::uint64_t rejected_commands = 0, numerical_failures = 0, schedule_resets = 0;
+    bool paused = false;
+    std::string excursion;
+  };
+  Snapshot s;
+  try
+  {
+    s = engine_->call<Snapshot>(
+        [this](Engine& engine)
+        {
+          Snapshot r;
+          r.time = engine.time();
+          r.steps = engine.steps();
+          r.paused = engine.paused();
+          r.schedule_resets = engine.counters().schedule_resets;
+          r.contacts = coupling_.contactCount();
+          r.crashes = coupling_.crashCount();
+          r.pushes = coupling_.pushCount();
+          r.touching = coupling_.contacts().size();
+          for (std::size_t i = 0; i < engine.size(); ++i)
+          {
+            const VehicleCounters c = engine.vehicle(i).counters();
+            r.rejected_commands += c.rejected_commands;
+            r.numerical_failures += c.numerical_failures;
+            r.crashed += coupling_.crashed(i) ? 1 : 0;
+            if (r.excursion.empty() && !engine.vehicle(i).boundExcursion().empty())
+              r.excursion = coupling_.name(i) + ": " + engine.vehicle(i).boundExcursion();
+          }
+          return r;
+        },
+        1.0);
+  }
+  catch (const EngineTimeout&)
+  {
+    status.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "the simulation does not answer");
+    return;
+  }
+  if (s.numerical_failures > 0)
+    status.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "a physics step was not finite; last finite state kept");
+  else if (!s.excursion.empty())
+    status.summary(diagnostic_msgs::DiagnosticStatus::ERROR, s.excursion);
+  else if (s.crashed > 0)
+    status.summary(diagnostic_msgs::DiagnosticStatus::WARN, std::to_string(s.crashed) + " vehicles crashed");
+  else
+    status.summary(diagnostic_msgs::DiagnosticStatus::OK, s.paused ? "paused" : "running");
+  status.add("vehicles", engine_->size());
+  status.add("fleet size", config_.fleet_size);
+  status.add("time mode", pacer_->description());
+  status.add("paused", s.paused);
+  status.add("simulated time [s]", s.time);
+  status.add("physics steps", s.steps);
+  status.add("schedule resets", s.schedule_resets);
+  status.add("rejected commands", s.rejected_commands);
+  status.add("rejected setpoints", rejected_setpoints_.load());
+  status.add("contacts enabled", config_.contacts.enabled);
+  status.add("contact response", toString(config_.contacts.response));
+  status.add("contacts", s.contacts);
+  status.add("pairs touching now", s.touching);
+  status.add("crashes", s.crashes);
+  status.add("crashed vehicles", s.crashed);
+  status.add("pushes", s.pushes);
+  status.add("numerical failures", s.numerical_failures);
+}
+
+}  // namespace ros_layer
+}  // namespace quadcopter_sim
