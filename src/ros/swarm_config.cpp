@@ -36,11 +36,6 @@ const std::set<std::string>& swarmSubKeys()
   return keys;
 }
 
-std::string withSlash(const std::string& ns)
-{
-  return ns.empty() || ns.back() != '/' ? ns + "/" : ns;
-}
-
 std::string show(double value)
 {
   std::ostringstream out;
