@@ -131,8 +131,8 @@ add_library(${PROJECT_NAME}_ros
   src/ros/external_clock_pacer.cpp
   src/ros/lockstep_pacer.cpp
   src/ros/markers.cpp
-  src/ros/parameter_table.cpp
   src/ros/named_log.cpp
+  src/ros/parameter_table.cpp
   src/ros/ros_publisher_sink.cpp
   src/ros/simulator_config.cpp
   src/ros/simulator_diagnostics.cpp
