@@ -47,10 +47,10 @@ struct Parameters
   double gyro_rotor_inertia = 3.357e-5;                      ///< I_r of the gyroscopic term of eq. (11) [kg m^2]
   Eigen::Vector3d inertia { 4.856e-3, 4.856e-3, 8.801e-3 };  ///< I_xx, I_yy, I_zz, eq. (5) [kg m^2]
   Eigen::Vector3d linear_drag { 0.25, 0.25, 0.25 };          ///< A_x, A_y, A_z, eq. (21) [kg/s]
-  double motor_time_constant = 0.0;                          ///< first-order motor lag [s]; 0 = ideal motors (the paper)
-  double max_rotor_speed = 1000.0;                           ///< rotor command saturation [rad/s]
-  bool ground_enabled = true;                                ///< a horizontal ground plane exists
-  double ground_height = 0.0;                                ///< z of the ground plane in the world frame [m]
+  double motor_time_constant = 0.0;  ///< first-order motor lag [s]; 0 = ideal motors (the paper)
+  double max_rotor_speed = 1000.0;   ///< rotor command saturation [rad/s]
+  bool ground_enabled = true;        ///< a horizontal ground plane exists
+  double ground_height = 0.0;        ///< z of the ground plane in the world frame [m]
 
   /// Every problem with these values; empty when they are usable.
   std::vector<ParameterProblem> validate() const;
@@ -62,6 +62,10 @@ struct Parameters
 
 /// Joins problems into one message, one "field: reason" per line.
 std::string formatProblems(const std::vector<ParameterProblem>& problems);
+
+/// A number as the core's problem and reason texts show it: up to 10 significant
+/// digits ("1e+300", "0.468"). Every core and ROS-layer message formats numbers so.
+std::string formatNumber(double value);
 
 /// Parses "newton_euler" / "euler_lagrange"; returns false for anything else.
 bool parseDynamicsModel(const std::string& name, DynamicsModel* model);

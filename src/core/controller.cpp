@@ -11,17 +11,6 @@
 
 namespace quadcopter_sim
 {
-namespace
-{
-std::string show(double value)
-{
-  std::ostringstream out;
-  out.precision(10);
-  out << value;
-  return out.str();
-}
-}  // namespace
-
 std::vector<ParameterProblem> ControllerGains::validate(double gravity) const
 {
   std::vector<ParameterProblem> problems;
@@ -36,7 +25,7 @@ std::vector<ParameterProblem> ControllerGains::validate(double gravity) const
   for (const auto& gain : gains)
   {
     if (!std::isfinite(gain.second) || gain.second <= 0.0)
-      problems.push_back({ gain.first, "must be a positive gain (got " + show(gain.second) + ")" });
+      problems.push_back({ gain.first, "must be a positive gain (got " + formatNumber(gain.second) + ")" });
   }
   const std::pair<const char*, double> limits[] = {
     { "limits/max_horizontal_speed", max_horizontal_speed },
@@ -47,16 +36,17 @@ std::vector<ParameterProblem> ControllerGains::validate(double gravity) const
   for (const auto& limit : limits)
   {
     if (!std::isfinite(limit.second) || limit.second <= 0.0)
-      problems.push_back({ limit.first, "must be a positive limit (got " + show(limit.second) + ")" });
+      problems.push_back({ limit.first, "must be a positive limit (got " + formatNumber(limit.second) + ")" });
   }
   if (!(std::isfinite(max_tilt) && max_tilt > 0.0 && max_tilt < 0.5 * M_PI))
-    problems.push_back({ "limits/max_tilt", "must be in (0, pi/2) rad (got " + show(max_tilt) + ")" });
+    problems.push_back({ "limits/max_tilt", "must be in (0, pi/2) rad (got " + formatNumber(max_tilt) + ")" });
   // Below -g the thrust would have to be negative; at -g the attitude is undefined.
   if (!(std::isfinite(max_vertical_acceleration) && max_vertical_acceleration > 0.0 &&
         (!std::isfinite(gravity) || max_vertical_acceleration < gravity)))
   {
-    problems.push_back({ "limits/max_vertical_acceleration", "must be in (0, g = " + show(gravity) + ") m/s^2 (got " +
-                                                                 show(max_vertical_acceleration) + ")" });
+    problems.push_back({ "limits/max_vertical_acceleration", "must be in (0, g = " + formatNumber(gravity) +
+                                                                 ") m/s^2 (got " +
+                                                                 formatNumber(max_vertical_acceleration) + ")" });
   }
   return problems;
 }
@@ -166,7 +156,7 @@ Eigen::Vector3d Controller::velocityFromPosition(const State& state, const Setpo
 }
 
 AttitudeSetpoint Controller::attitudeFromVelocity(const State& state, const VelocitySetpoint& target,
-                                                ControlOutput* out) const
+                                                  ControlOutput* out) const
 {
   const ControllerGains& k = gains_;
   const double g = vehicle_.gravity;

@@ -43,14 +43,6 @@ bool isOn(const Eigen::Vector3d& stddev)
   return !stddev.isZero(0.0);
 }
 
-std::string show(double value)
-{
-  std::ostringstream out;
-  out.precision(10);
-  out << value;
-  return out.str();
-}
-
 enum class Sign
 {
   kAny,         // any finite value
@@ -64,7 +56,7 @@ void checkVector(std::vector<ParameterProblem>* problems, const std::string& key
   const char* axes[3] = { "x", "y", "z" };
   for (int i = 0; i < 3; ++i)
   {
-    const std::string where = " on " + std::string(axes[i]) + " (got " + show(value[i]) + ")";
+    const std::string where = " on " + std::string(axes[i]) + " (got " + formatNumber(value[i]) + ")";
     if (!std::isfinite(value[i]))
       problems->push_back({ key, "must be a finite number [" + std::string(unit) + "]" + where });
     else if (sign == Sign::kNonNegative && value[i] < 0.0)
@@ -89,7 +81,7 @@ void checkSensor(std::vector<ParameterProblem>* problems, const std::string& pre
     {
       problems->push_back({ prefix + "scale_factor_error", "must be > -1 (the gain 1 + s must stay positive) on " +
                                                                std::string(axes[i]) + " (got " +
-                                                               show(sensor.scale_factor_error[i]) + ")" });
+                                                               formatNumber(sensor.scale_factor_error[i]) + ")" });
     }
   }
 }
@@ -102,9 +94,9 @@ void checkSmallAngles(std::vector<ParameterProblem>* problems, const std::string
   {
     if (std::isfinite(value[i]) && value[i] > kMaxOrientationNoise)
     {
-      problems->push_back({ key, "must be <= " + show(kMaxOrientationNoise) +
+      problems->push_back({ key, "must be <= " + formatNumber(kMaxOrientationNoise) +
                                      " rad (a small-angle model; was it given in degrees?) on " + axes[i] + " (got " +
-                                     show(value[i]) + ")" });
+                                     formatNumber(value[i]) + ")" });
     }
   }
 }
@@ -240,7 +232,7 @@ ImuModel::ImuModel(const ImuNoiseParameters& params, double rate_hz, std::uint64
 {
   std::vector<ParameterProblem> problems = params.validate();
   if (!std::isfinite(rate_hz) || rate_hz <= 0.0)
-    problems.push_back({ "imu_rate", "must be a finite number > 0 [Hz] (got " + show(rate_hz) + ")" });
+    problems.push_back({ "imu_rate", "must be a finite number > 0 [Hz] (got " + formatNumber(rate_hz) + ")" });
   throwIfInvalid(problems, "ImuModel");
 
   // Discretisation (docs/noise.md): white noise of density N averaged over one sample

@@ -10,14 +10,6 @@ namespace quadcopter_sim
 {
 namespace
 {
-std::string show(double value)
-{
-  std::ostringstream out;
-  out.precision(10);
-  out << value;
-  return out.str();
-}
-
 /// The first step n > `step` at which a stream of `ratio` (= 1 / `steps_per_output`) is due: the first n with
 /// outputIndex(n) > outputIndex(step) (the index never decreases, so the steps before
 /// it are not due). Estimated from the ratio and corrected by the exact test, so the
@@ -114,7 +106,7 @@ std::vector<ParameterProblem> OutputRates::validate() const
   std::vector<ParameterProblem> problems;
   const bool physics_ok = std::isfinite(physics_rate) && physics_rate > 0.0;
   if (!physics_ok)
-    problems.push_back({ "physics_rate", "must be a positive rate [Hz] (got " + show(physics_rate) + ")" });
+    problems.push_back({ "physics_rate", "must be a positive rate [Hz] (got " + formatNumber(physics_rate) + ")" });
   const struct
   {
     const char* key;
@@ -129,10 +121,10 @@ std::vector<ParameterProblem> OutputRates::validate() const
   for (const auto& s : streams)
   {
     if (!std::isfinite(s.rate) || s.rate <= 0.0)
-      problems.push_back({ s.key, "must be a positive rate [Hz] (got " + show(s.rate) + ")" });
+      problems.push_back({ s.key, "must be a positive rate [Hz] (got " + formatNumber(s.rate) + ")" });
     else if (physics_ok && s.rate > physics_rate)
-      problems.push_back(
-          { s.key, "must not exceed physics_rate = " + show(physics_rate) + " Hz (got " + show(s.rate) + ")" });
+      problems.push_back({ s.key, "must not exceed physics_rate = " + formatNumber(physics_rate) + " Hz (got " +
+                                      formatNumber(s.rate) + ")" });
   }
   return problems;
 }

@@ -7,27 +7,20 @@ namespace quadcopter_sim
 {
 namespace
 {
-std::string show(double value)
-{
-  std::ostringstream out;
-  out.precision(10);
-  out << value;
-  return out.str();
-}
-
 /// Adds a problem unless `value` is finite and satisfies the sign requirement.
 void check(std::vector<ParameterProblem>* problems, const std::string& field, double value, bool allow_zero,
            const char* unit)
 {
   if (!std::isfinite(value))
   {
-    problems->push_back({ field, "must be a finite number [" + std::string(unit) + "] (got " + show(value) + ")" });
+    problems->push_back(
+        { field, "must be a finite number [" + std::string(unit) + "] (got " + formatNumber(value) + ")" });
     return;
   }
   if (allow_zero ? value < 0.0 : value <= 0.0)
   {
     problems->push_back({ field, std::string(allow_zero ? "must be >= 0" : "must be > 0") + " [" + unit + "] (got " +
-                                     show(value) + ")" });
+                                     formatNumber(value) + ")" });
   }
 }
 }  // namespace
@@ -58,22 +51,23 @@ std::vector<ParameterProblem> Parameters::validate() const
       const double others = inertia[(i + 1) % 3] + inertia[(i + 2) % 3];
       if (inertia[i] > others * (1.0 + 1e-12))
       {
-        problems.push_back({ std::string("inertia/") + axes[i], "exceeds the sum of the other two principal moments (" +
-                                                                    show(inertia[i]) + " > " + show(others) +
-                                                                    "): no rigid body has this inertia" });
+        problems.push_back({ std::string("inertia/") + axes[i],
+                             "exceeds the sum of the other two principal moments (" + formatNumber(inertia[i]) + " > " +
+                                 formatNumber(others) + "): no rigid body has this inertia" });
       }
     }
   }
   check(&problems, "motor_time_constant", motor_time_constant, true, "s");
   check(&problems, "max_rotor_speed", max_rotor_speed, false, "rad/s");
   if (!std::isfinite(ground_height))
-    problems.push_back({ "ground/height", "must be a finite number [m] (got " + show(ground_height) + ")" });
+    problems.push_back({ "ground/height", "must be a finite number [m] (got " + formatNumber(ground_height) + ")" });
 
   const double hover = hoverRotorSpeed();
   if (std::isfinite(hover) && std::isfinite(max_rotor_speed) && max_rotor_speed > 0.0 && max_rotor_speed < hover)
   {
-    problems.push_back({ "max_rotor_speed", "is below the hover speed sqrt(m g / (4 k)) = " + show(hover) +
-                                                " rad/s (got " + show(max_rotor_speed) + "): the vehicle cannot fly" });
+    problems.push_back({ "max_rotor_speed", "is below the hover speed sqrt(m g / (4 k)) = " + formatNumber(hover) +
+                                                " rad/s (got " + formatNumber(max_rotor_speed) +
+                                                "): the vehicle cannot fly" });
   }
   return problems;
 }
@@ -81,6 +75,14 @@ std::vector<ParameterProblem> Parameters::validate() const
 double Parameters::hoverRotorSpeed() const
 {
   return std::sqrt(mass * gravity / (4.0 * thrust_coefficient));  // eq. (7) with T = m g
+}
+
+std::string formatNumber(double value)
+{
+  std::ostringstream out;
+  out.precision(10);
+  out << value;
+  return out.str();
 }
 
 std::string formatProblems(const std::vector<ParameterProblem>& problems)

@@ -19,10 +19,7 @@ constexpr double kMaxTimeStep = 0.1;
 
 std::string show(double value)
 {
-  std::ostringstream out;
-  out.precision(10);
-  out << value;
-  return out.str();
+  return formatNumber(value);
 }
 
 template <class Vector>

@@ -15,14 +15,6 @@ namespace
 {
 using XmlRpc::XmlRpcValue;
 
-std::string show(double value)
-{
-  std::ostringstream out;
-  out.precision(10);
-  out << value;
-  return out.str();
-}
-
 std::vector<double> v3(const Eigen::Vector3d& v)
 {
   return { v.x(), v.y(), v.z() };
@@ -71,9 +63,9 @@ ParameterTable makeSimulatorTable()
     realParameter("imu_rate", "Hz", c.imu_rate, positive, "imu publication rate, <= physics_rate"),
     defaultFrom(realParameter("tf_rate", "Hz", c.tf_rate, positive, "world -> body tf rate, <= physics_rate"),
                 "odom_rate"),
-    defaultFrom(realParameter("rotor_speeds_rate", "Hz", c.rotor_speeds_rate, positive,
-                              "rotor_speeds rate, <= physics_rate"),
-                "odom_rate"),
+    defaultFrom(
+        realParameter("rotor_speeds_rate", "Hz", c.rotor_speeds_rate, positive, "rotor_speeds rate, <= physics_rate"),
+        "odom_rate"),
     realParameter("command_timeout", "s", c.command_timeout, non_negative,
                   "simulated time without a valid command before the command becomes zero; 0 = never"),
     // Frames.
@@ -83,10 +75,10 @@ ParameterTable makeSimulatorTable()
     vectorParameter("initial_position", "m", v3(c.initial_position), any,
                     "[x, y, z] in the world frame; not below ground/height"),
     vectorParameter("initial_rpy", "rad", v3(c.initial_rpy), any, "[roll, pitch, yaw], Z-Y-X (eq. 3)"),
-    vectorParameter("initial_rotor_speeds", "rad/s",
-                    { c.initial_rotor_speeds[0], c.initial_rotor_speeds[1], c.initial_rotor_speeds[2],
-                      c.initial_rotor_speeds[3] },
-                    non_negative, "rotor speeds and command at start, <= max_rotor_speed"),
+    vectorParameter(
+        "initial_rotor_speeds", "rad/s",
+        { c.initial_rotor_speeds[0], c.initial_rotor_speeds[1], c.initial_rotor_speeds[2], c.initial_rotor_speeds[3] },
+        non_negative, "rotor speeds and command at start, <= max_rotor_speed"),
     // Time (docs/time.md).
     booleanParameter("publish_clock", c.publish_clock, "the node is the time source and publishes /clock"),
     realParameter("clock_rate", "Hz", c.clock_rate, positive, "/clock messages per simulated second, <= physics_rate"),
@@ -116,11 +108,10 @@ ParameterTable makeSimulatorTable()
                                     v3(n.bias_random_walk), non_negative, "bias random walk per axis"));
     specs.push_back(vectorParameter(base + "turn_on_bias", gyro ? "rad/s" : "m/s^2", v3(n.turn_on_bias), any,
                                     "fixed turn-on bias per axis"));
-    specs.push_back(vectorParameter(base + "turn_on_bias_stddev", gyro ? "rad/s" : "m/s^2",
-                                    v3(n.turn_on_bias_stddev), non_negative,
-                                    "random turn-on bias per axis, drawn at start and reset"));
-    specs.push_back(vectorParameter(base + "scale_factor_error", "1", v3(n.scale_factor_error), any,
-                                    "reads (1 + s) truth"));
+    specs.push_back(vectorParameter(base + "turn_on_bias_stddev", gyro ? "rad/s" : "m/s^2", v3(n.turn_on_bias_stddev),
+                                    non_negative, "random turn-on bias per axis, drawn at start and reset"));
+    specs.push_back(
+        vectorParameter(base + "scale_factor_error", "1", v3(n.scale_factor_error), any, "reads (1 + s) truth"));
   }
   const OdometryNoiseParameters odometry;
   const std::vector<ParameterSpec> more = {
@@ -167,7 +158,8 @@ const ParameterTable& simulatorParameterTable()
   return table;
 }
 
-std::vector<ConfigProblem> loadSimulatorConfig(const XmlRpc::XmlRpcValue& tree, const std::string& ns, SimulatorConfig* config)
+std::vector<ConfigProblem> loadSimulatorConfig(const XmlRpc::XmlRpcValue& tree, const std::string& ns,
+                                               SimulatorConfig* config)
 {
   std::vector<ConfigProblem> problems;
   ParameterReader read(simulatorParameterTable(), tree, ns, &problems);
@@ -206,7 +198,8 @@ std::vector<ConfigProblem> loadSimulatorConfig(const XmlRpc::XmlRpcValue& tree, 
     // A rate that defaults to odom_rate is checked with odom_rate, not again.
     const bool derived = !simulatorParameterTable().find(key)->default_from.empty() && !read.present(key);
     if (read.read(key, rate) && !derived && have_physics && *rate > c.physics_rate)
-      read.problem(key, "must not exceed physics_rate = " + show(c.physics_rate) + " Hz (got " + show(*rate) + ")");
+      read.problem(key, "must not exceed physics_rate = " + formatNumber(c.physics_rate) + " Hz (got " +
+                            formatNumber(*rate) + ")");
   };
   output_rate("odom_rate", &c.odom_rate);
   output_rate("imu_rate", &c.imu_rate);
@@ -240,11 +233,12 @@ std::vector<ConfigProblem> loadSimulatorConfig(const XmlRpc::XmlRpcValue& tree, 
   read.read("initial_rpy", &c.initial_rpy);
   if (read.read("initial_rotor_speeds", &c.initial_rotor_speeds) && std::isfinite(p.max_rotor_speed) &&
       (c.initial_rotor_speeds.array() > p.max_rotor_speed).any())
-    read.problem("initial_rotor_speeds", "must not exceed max_rotor_speed = " + show(p.max_rotor_speed) + " rad/s");
+    read.problem("initial_rotor_speeds",
+                 "must not exceed max_rotor_speed = " + formatNumber(p.max_rotor_speed) + " rad/s");
   if (have_position && p.ground_enabled && std::isfinite(p.ground_height) && c.initial_position.z() < p.ground_height)
   {
-    read.problem("initial_position", "z = " + show(c.initial_position.z()) + " m is below ground/height = " +
-                                         show(p.ground_height) + " m (disable ground/enabled or start higher)");
+    read.problem("initial_position", "z = " + formatNumber(c.initial_position.z()) + " m is below ground/height = " +
+                                         formatNumber(p.ground_height) + " m (disable ground/enabled or start higher)");
   }
 
   read.read("command_timeout", &c.command_timeout);
@@ -258,8 +252,8 @@ std::vector<ConfigProblem> loadSimulatorConfig(const XmlRpc::XmlRpcValue& tree, 
   // Time.
   read.read("publish_clock", &c.publish_clock);
   if (read.read("clock_rate", &c.clock_rate) && have_physics && c.clock_rate > c.physics_rate)
-    read.problem("clock_rate",
-                 "must not exceed physics_rate = " + show(c.physics_rate) + " Hz (got " + show(c.clock_rate) + ")");
+    read.problem("clock_rate", "must not exceed physics_rate = " + formatNumber(c.physics_rate) + " Hz (got " +
+                                   formatNumber(c.clock_rate) + ")");
   read.read("real_time_factor", &c.real_time_factor);
   read.read("lossless_real_time_factor", &c.lossless_real_time_factor);
   read.read("start_paused", &c.start_paused);
@@ -268,8 +262,9 @@ std::vector<ConfigProblem> loadSimulatorConfig(const XmlRpc::XmlRpcValue& tree, 
   {
     const double steps = c.lockstep_period * c.physics_rate;
     if (std::abs(steps - std::round(steps)) > 1e-6 * std::max(1.0, steps) || std::round(steps) < 1.0)
-      read.problem("lockstep_period", "must be a whole number of physics steps (1 / physics_rate = " +
-                                          show(1.0 / c.physics_rate) + " s; got " + show(c.lockstep_period) + " s)");
+      read.problem("lockstep_period",
+                   "must be a whole number of physics steps (1 / physics_rate = " + formatNumber(1.0 / c.physics_rate) +
+                       " s; got " + formatNumber(c.lockstep_period) + " s)");
     else
       c.lockstep_steps = static_cast<int>(std::lround(steps));
   }
@@ -293,7 +288,7 @@ std::vector<ConfigProblem> loadSimulatorConfig(const XmlRpc::XmlRpcValue& tree, 
   read.read("odometry_sensor/enabled", &c.odometry_sensor_enabled);
   if (read.read("odometry_sensor/rate", &c.odometry_sensor_rate) && have_physics &&
       c.odometry_sensor_rate > c.physics_rate)
-    read.problem("odometry_sensor/rate", "must not exceed physics_rate = " + show(c.physics_rate) + " Hz");
+    read.problem("odometry_sensor/rate", "must not exceed physics_rate = " + formatNumber(c.physics_rate) + " Hz");
   read.read("odometry_sensor/position_noise", &c.odometry_noise.position_noise);
   read.read("odometry_sensor/attitude_noise", &c.odometry_noise.attitude_noise);
   read.read("odometry_sensor/linear_velocity_noise", &c.odometry_noise.linear_velocity_noise);
@@ -305,8 +300,8 @@ std::vector<ConfigProblem> loadSimulatorConfig(const XmlRpc::XmlRpcValue& tree, 
 
   read.read("markers/enabled", &c.markers_enabled);
   if (read.read("markers/rate", &c.markers_rate) && have_physics && c.markers_rate > c.physics_rate)
-    read.problem("markers/rate", "must not exceed physics_rate = " + show(c.physics_rate) + " Hz (got " +
-                                     show(c.markers_rate) + ")");
+    read.problem("markers/rate", "must not exceed physics_rate = " + formatNumber(c.physics_rate) + " Hz (got " +
+                                     formatNumber(c.markers_rate) + ")");
 
   read.read("limits/max_position", &c.limits.max_position);
   read.read("limits/max_velocity", &c.limits.max_velocity);
@@ -315,11 +310,12 @@ std::vector<ConfigProblem> loadSimulatorConfig(const XmlRpc::XmlRpcValue& tree, 
   read.read("limits/max_external_force", &c.limits.max_external_force);
   read.read("limits/max_external_torque", &c.limits.max_external_torque);
   if (c.wind.norm() > c.limits.max_wind)
-    read.problem("wind", "|wind| = " + show(c.wind.norm()) + " m/s exceeds limits/max_wind = " +
-                             show(c.limits.max_wind) + " m/s");
+    read.problem("wind", "|wind| = " + formatNumber(c.wind.norm()) +
+                             " m/s exceeds limits/max_wind = " + formatNumber(c.limits.max_wind) + " m/s");
   if (c.initial_position.norm() > c.limits.max_position)
-    read.problem("initial_position", "|initial_position| = " + show(c.initial_position.norm()) +
-                                         " m exceeds limits/max_position = " + show(c.limits.max_position) + " m");
+    read.problem("initial_position", "|initial_position| = " + formatNumber(c.initial_position.norm()) +
+                                         " m exceeds limits/max_position = " + formatNumber(c.limits.max_position) +
+                                         " m");
 
   c.defaulted = read.defaulted();
   if (problems.empty())

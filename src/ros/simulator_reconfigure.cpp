@@ -1,23 +1,13 @@
 #include "quadcopter_sim/ros/simulator_reconfigure.h"
 
 #include <cmath>
-#include <sstream>
+
+#include "quadcopter_sim/parameters.h"
 
 namespace quadcopter_sim
 {
 namespace ros_layer
 {
-namespace
-{
-std::string show(double value)
-{
-  std::ostringstream out;
-  out.precision(10);
-  out << value;
-  return out.str();
-}
-}  // namespace
-
 SimulatorKnobs checkSimulatorKnobs(const SimulatorKnobs& current, const SimulatorKnobs& requested, double max_wind,
                                    const std::string& ns, std::vector<ConfigProblem>* problems)
 {
@@ -36,10 +26,11 @@ SimulatorKnobs checkSimulatorKnobs(const SimulatorKnobs& current, const Simulato
   {
     std::string reason;
     if (!requested.wind.allFinite())
-      reason = "must be finite [m/s] (got " + show(requested.wind.x()) + ", " + show(requested.wind.y()) + ", " +
-               show(requested.wind.z()) + ")";
+      reason = "must be finite [m/s] (got " + formatNumber(requested.wind.x()) + ", " +
+               formatNumber(requested.wind.y()) + ", " + formatNumber(requested.wind.z()) + ")";
     else if (requested.wind.norm() > max_wind)
-      reason = "|wind| = " + show(requested.wind.norm()) + " m/s exceeds limits/max_wind = " + show(max_wind) + " m/s";
+      reason = "|wind| = " + formatNumber(requested.wind.norm()) +
+               " m/s exceeds limits/max_wind = " + formatNumber(max_wind) + " m/s";
     if (!reason.empty())
     {
       problems->push_back({ withSlash(ns) + "wind", reason });
@@ -73,8 +64,11 @@ SimulatorKnobs fromReconfigureConfig(const SimulatorReconfigureConfig& config)
 
 SimulatorReconfigure::SimulatorReconfigure(const ros::NodeHandle& private_nh, const SimulatorKnobs& initial,
                                            double max_wind, Setters setters)
-  : server_(mutex_, private_nh), knobs_(initial), max_wind_(max_wind), setters_(std::move(setters)),
-    ns_(private_nh.getNamespace())
+  : server_(mutex_, private_nh)
+  , knobs_(initial)
+  , max_wind_(max_wind)
+  , setters_(std::move(setters))
+  , ns_(private_nh.getNamespace())
 {
   // Start from the node's values, not the cfg's defaults, then listen.
   SimulatorReconfigureConfig config = SimulatorReconfigureConfig::__getDefault__();
@@ -89,7 +83,8 @@ void SimulatorReconfigure::onRequest(SimulatorReconfigureConfig& config, std::ui
   const SimulatorKnobs requested = fromReconfigureConfig(config);
   SimulatorKnobs next = checkSimulatorKnobs(knobs_, requested, max_wind_, ns_, &problems);
   // Hand each accepted change to the node, which may refuse it.
-  auto apply = [&](const char* key, bool changed, const std::function<std::string()>& set, const std::function<void()>& undo)
+  auto apply =
+      [&](const char* key, bool changed, const std::function<std::string()>& set, const std::function<void()>& undo)
   {
     if (!changed)
       return;
@@ -102,18 +97,22 @@ void SimulatorReconfigure::onRequest(SimulatorReconfigureConfig& config, std::ui
     problems.push_back({ withSlash(ns_) + key, reason });
     undo();
   };
-  apply("real_time_factor", next.real_time_factor != knobs_.real_time_factor,
-        [&] { return setters_.real_time_factor(next.real_time_factor); },
-        [&] { next.real_time_factor = knobs_.real_time_factor; });
-  apply("paused", next.paused != knobs_.paused, [&] { return setters_.paused(next.paused); },
-        [&] { next.paused = knobs_.paused; });
-  apply("wind", next.wind != knobs_.wind, [&] { return setters_.wind(next.wind); }, [&] { next.wind = knobs_.wind; });
-  apply("noise_enabled", next.noise_enabled != knobs_.noise_enabled,
-        [&] { return setters_.noise_enabled(next.noise_enabled); },
-        [&] { next.noise_enabled = knobs_.noise_enabled; });
-  apply("markers_enabled", next.markers_enabled != knobs_.markers_enabled,
-        [&] { return setters_.markers_enabled(next.markers_enabled); },
-        [&] { next.markers_enabled = knobs_.markers_enabled; });
+  apply(
+      "real_time_factor", next.real_time_factor != knobs_.real_time_factor,
+      [&] { return setters_.real_time_factor(next.real_time_factor); },
+      [&] { next.real_time_factor = knobs_.real_time_factor; });
+  apply(
+      "paused", next.paused != knobs_.paused, [&] { return setters_.paused(next.paused); },
+      [&] { next.paused = knobs_.paused; });
+  apply(
+      "wind", next.wind != knobs_.wind, [&] { return setters_.wind(next.wind); }, [&] { next.wind = knobs_.wind; });
+  apply(
+      "noise_enabled", next.noise_enabled != knobs_.noise_enabled,
+      [&] { return setters_.noise_enabled(next.noise_enabled); }, [&] { next.noise_enabled = knobs_.noise_enabled; });
+  apply(
+      "markers_enabled", next.markers_enabled != knobs_.markers_enabled,
+      [&] { return setters_.markers_enabled(next.markers_enabled); },
+      [&] { next.markers_enabled = knobs_.markers_enabled; });
   for (const ConfigProblem& problem : problems)
     ROS_WARN("quadcopter_sim: reconfigure rejected %s: %s; keeping the old value", problem.key.c_str(),
              problem.reason.c_str());

@@ -29,19 +29,10 @@ const std::set<std::string>& swarmKeys()
 const std::set<std::string>& swarmSubKeys()
 {
   static const std::set<std::string> keys = {
-    "grid/count",   "grid/spacing",     "grid/columns", "grid/origin",  "grid/name_prefix",
-    "contacts/enabled", "contacts/radius", "contacts/response", "select/first", "select/count",
-    "select/name_prefix",
+    "grid/count",      "grid/spacing",      "grid/columns", "grid/origin",  "grid/name_prefix",   "contacts/enabled",
+    "contacts/radius", "contacts/response", "select/first", "select/count", "select/name_prefix",
   };
   return keys;
-}
-
-std::string show(double value)
-{
-  std::ostringstream out;
-  out.precision(10);
-  out << value;
-  return out.str();
 }
 
 /// A ROS graph name of one level: a letter, then letters, digits or underscores.
@@ -166,10 +157,10 @@ XmlRpcValue vector3Value(const Eigen::Vector3d& v)
 /// one clock, one MarkerArray), so not per vehicle.
 const std::set<std::string>& swarmWideKeys()
 {
-  static const std::set<std::string> keys = { "physics_rate",  "publish_clock", "clock_rate",
-                                              "real_time_factor", "lossless_real_time_factor",
-                                              "start_paused",  "lockstep",      "lockstep_period",
-                                              "markers",       "output_queue_size" };
+  static const std::set<std::string> keys = {
+    "physics_rate", "publish_clock", "clock_rate",      "real_time_factor", "lossless_real_time_factor",
+    "start_paused", "lockstep",      "lockstep_period", "markers",          "output_queue_size"
+  };
   return keys;
 }
 
@@ -200,7 +191,8 @@ std::vector<ConfigProblem> loadVehicle(const XmlRpcValue& tree, const std::strin
   const bool have_physics = problems.empty();
   vehicle->controller_rate = vehicle->simulator.odom_rate;
   if (read.number("controller/rate", "Hz", &vehicle->controller_rate) && !(vehicle->controller_rate > 0.0))
-    read.problem("controller/rate", "must be a positive rate [Hz] (got " + show(vehicle->controller_rate) + ")");
+    read.problem("controller/rate",
+                 "must be a positive rate [Hz] (got " + formatNumber(vehicle->controller_rate) + ")");
   else if (have_physics)
   {
     // A whole number of physics steps per control step, like an external controller
@@ -208,9 +200,9 @@ std::vector<ConfigProblem> loadVehicle(const XmlRpcValue& tree, const std::strin
     const double ratio = vehicle->simulator.physics_rate / vehicle->controller_rate;
     const double steps = std::round(ratio);
     if (steps < 1.0 || std::abs(ratio - steps) > 1e-9 * ratio)
-      read.problem("controller/rate", "must divide physics_rate = " + show(vehicle->simulator.physics_rate) +
+      read.problem("controller/rate", "must divide physics_rate = " + formatNumber(vehicle->simulator.physics_rate) +
                                           " Hz into a whole number of steps (got " +
-                                          show(vehicle->controller_rate) + " Hz)");
+                                          formatNumber(vehicle->controller_rate) + " Hz)");
     else
       vehicle->controller_period_steps = static_cast<int>(steps);
   }
@@ -302,7 +294,7 @@ std::vector<ConfigProblem> loadSwarmConfig(const XmlRpcValue& tree, const std::s
   int columns = 0;
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
   if (read.number("grid/spacing", "m", &spacing) && !(spacing > 0.0))
-    read.problem("grid/spacing", "must be > 0 [m] (got " + show(spacing) + ")");
+    read.problem("grid/spacing", "must be > 0 [m] (got " + formatNumber(spacing) + ")");
   if (read.integer("grid/columns", &columns) && columns < 0)
     read.problem("grid/columns", "must be >= 0 (0: a square grid)");
   read.vector3("grid/origin", "m", &origin);
@@ -328,8 +320,9 @@ std::vector<ConfigProblem> loadSwarmConfig(const XmlRpcValue& tree, const std::s
           for (auto key = it->second.begin(); key != it->second.end(); ++key)
             if (swarmWideKeys().count(key->first) != 0)
               read.problem("overrides/" + it->first + "/" + key->first,
-                           "vehicle " + it->first + ": a key of the whole swarm (one loop, one clock); set it once, "
-                           "not per vehicle");
+                           "vehicle " + it->first +
+                               ": a key of the whole swarm (one loop, one clock); set it once, "
+                               "not per vehicle");
       }
     }
   }
@@ -338,7 +331,7 @@ std::vector<ConfigProblem> loadSwarmConfig(const XmlRpcValue& tree, const std::s
   c.contacts = SwarmContactOptions();
   read.boolean("contacts/enabled", &c.contacts.enabled);
   if (read.number("contacts/radius", "m", &c.contacts.radius) && !(c.contacts.radius > 0.0))
-    read.problem("contacts/radius", "must be > 0 [m] (got " + show(c.contacts.radius) + ")");
+    read.problem("contacts/radius", "must be > 0 [m] (got " + formatNumber(c.contacts.radius) + ")");
   std::string response;
   if (read.text("contacts/response", &response) && !parseContactResponse(response, &c.contacts.response))
     read.problem("contacts/response", "must be none, crash or push (got \"" + response + "\")");
