@@ -51,7 +51,7 @@ const char* toString(OutputStream stream)
   return "unknown";
 }
 
-bool DueOutputs::operator[](OutputStream stream) const
+bool& DueOutputs::operator[](OutputStream stream)
 {
   switch (stream)
   {
@@ -73,26 +73,10 @@ bool DueOutputs::operator[](OutputStream stream) const
   return clock;
 }
 
-bool& DueOutputs::operator[](OutputStream stream)
+bool DueOutputs::operator[](OutputStream stream) const
 {
-  switch (stream)
-  {
-    case OutputStream::kOdom:
-      return odom;
-    case OutputStream::kImu:
-      return imu;
-    case OutputStream::kTf:
-      return tf;
-    case OutputStream::kRotorSpeeds:
-      return rotor_speeds;
-    case OutputStream::kOdometrySensor:
-      return odometry_sensor;
-    case OutputStream::kMarkers:
-      return markers;
-    case OutputStream::kClock:
-      break;
-  }
-  return clock;
+  // The one mapping from stream to flag is the non-const one.
+  return (*const_cast<DueOutputs*>(this))[stream];
 }
 
 int DueOutputs::count() const
