@@ -141,6 +141,7 @@ add_library(${PROJECT_NAME}_ros
   src/ros/simulator_services.cpp
   src/ros/swarm_config.cpp
   src/ros/swarm_node.cpp
+  src/ros/threaded_sink.cpp
   src/ros/wall_clock_pacer.cpp
 )
 target_link_libraries(${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES})
@@ -257,6 +258,7 @@ if(CATKIN_ENABLE_TESTING)
     test/ros/test_simulator_config.cpp
     test/ros/test_offline_units.cpp
     test/ros/test_swarm_config.cpp
+    test/ros/test_threaded_sink.cpp
   )
   target_compile_definitions(test_ros_units PRIVATE QUADCOPTER_SIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(test_ros_units ${PROJECT_NAME}_offline ${PROJECT_NAME}_ros ${catkin_LIBRARIES})

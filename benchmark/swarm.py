@@ -11,7 +11,12 @@ together) achieves at least 99 % of its physics rate with no schedule reset.
 Nothing subscribes to the vehicles' topics (the figure is the simulator's own cost).
 
 Usage: benchmark/swarm.py [--counts 100 200 400 800 1000 1200] [--duration 15]
+                          [--binary PATH] [--profile PREFIX]
 (from a sourced workspace, with /usr/bin/python3). Prints one table and a summary.
+--binary runs another build of quadcopter_sim_swarm (e.g. a baseline copied aside, with
+LD_LIBRARY_PATH naming its libraries), to compare two builds on the same machine.
+--profile records the measured window of each count with `perf record -g` into
+PREFIX-<count>.data (read it with `perf report -i PREFIX-<count>.data --no-children`).
 """
 import argparse
 import os
@@ -74,9 +79,10 @@ def load(namespace, count):
         rosparam.set_param_raw(namespace + "/" + key, value)
 
 
-def measure(count, duration, diagnostics):
+def measure(count, duration, diagnostics, binary=None, profile=None):
     load("/swarm", count)
-    binary = roslib.packages.find_node("quadcopter_sim", "quadcopter_sim_swarm")[0]
+    if not binary:
+        binary = roslib.packages.find_node("quadcopter_sim", "quadcopter_sim_swarm")[0]
     process = subprocess.Popen([binary, "__name:=swarm"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     publishers = []
     try:
@@ -100,7 +106,12 @@ def measure(count, duration, diagnostics):
         t0, d0 = diagnostics.get()
         c0 = cpu_seconds(process.pid)
         load0 = os.getloadavg()[0]
-        time.sleep(duration)
+        if profile:
+            subprocess.call(["perf", "record", "-q", "-g", "-F", "499", "-p", str(process.pid), "-o",
+                             "%s-%d.data" % (profile, count), "--", "sleep", str(duration)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        else:
+            time.sleep(duration)
         t1, d1 = diagnostics.get()
         c1 = cpu_seconds(process.pid)
         load1 = os.getloadavg()[0]
@@ -125,6 +136,8 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--counts", type=int, nargs="+", default=[100, 200, 400, 800, 1000, 1200, 1600])
     parser.add_argument("--duration", type=float, default=15.0, help="wall seconds measured per count")
+    parser.add_argument("--binary", help="the quadcopter_sim_swarm executable to run (default: the workspace's)")
+    parser.add_argument("--profile", metavar="PREFIX", help="perf record the measured window into PREFIX-<count>.data")
     args = parser.parse_args()
     port = random.randint(20000, 40000)
     os.environ["ROS_MASTER_URI"] = "http://localhost:%d" % port
@@ -143,7 +156,7 @@ def main():
         kept, lost = [], []
         for count in args.counts:
             diagnostics.latest = None
-            rate, resets, cpu, load_avg = measure(count, args.duration, diagnostics)
+            rate, resets, cpu, load_avg = measure(count, args.duration, diagnostics, args.binary, args.profile)
             ok = rate >= 0.99 * PHYSICS_RATE and resets == 0
             (kept if ok else lost).append(count)
             print("%8d  %17.1f  %15d  %17.1f  %22.1f  %4.1f  %s" %

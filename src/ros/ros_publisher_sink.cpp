@@ -39,6 +39,8 @@ RosPublisherSink::RosPublisherSink(const std::vector<ros::NodeHandle>& vehicle_h
     markers_ = nh.advertise<visualization_msgs::MarkerArray>(options.markers_topic, 1);
   if (options.clock)
     clock_ = nh.advertise<rosgraph_msgs::Clock>("/clock", queue);
+  if (options.publisher_thread)
+    thread_ = std::make_unique<ThreadedSink>(&direct_);
 }
 
 LatenessHistogram RosPublisherSink::lateness() const
@@ -48,6 +50,20 @@ LatenessHistogram RosPublisherSink::lateness() const
 }
 
 void RosPublisherSink::write(const StepOutput& out)
+{
+  if (thread_)
+    thread_->write(out);
+  else
+    publish(out);
+}
+
+void RosPublisherSink::finish()
+{
+  if (thread_)
+    thread_->drain();
+}
+
+void RosPublisherSink::publish(const StepOutput& out)
 {
   // Lateness of each publication against its deadline (wall-clock pacing only).
   constexpr std::size_t kMarks = 64;

@@ -89,6 +89,7 @@ SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_n
   sink_options.markers = timing_.markers_enabled;
   sink_options.markers_topic = "markers";  // on the private handle: ~markers, one array for every airframe
   sink_options.clock = timing_.publish_clock;
+  sink_options.publisher_thread = !timing_.lockstep;  // real time: publish beside the physics thread
   sink_ = std::make_unique<RosPublisherSink>(handles, private_nh_, descriptions, sink_options);
   engine_->addSink(sink_.get());
   engine_->setStepHook(this);

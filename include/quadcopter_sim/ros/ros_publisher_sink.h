@@ -3,6 +3,7 @@
 // every vehicle's transform, one MarkerArray with every vehicle's airframe.
 #pragma once
 
+#include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -11,6 +12,7 @@
 
 #include "quadcopter_sim/ros/lateness.h"
 #include "quadcopter_sim/ros/output_sink.h"
+#include "quadcopter_sim/ros/threaded_sink.h"
 
 namespace quadcopter_sim
 {
@@ -24,6 +26,10 @@ struct PublisherSinkOptions
   /// The MarkerArray's topic on the shared handle ("markers" of the single node).
   std::string markers_topic = "markers";
   bool clock = false;  ///< advertise /clock (the engine is the time source)
+  /// Fill and publish the messages on a thread of the sink's own (a ThreadedSink),
+  /// not in write(): the physics thread only copies the samples. The lateness is
+  /// then measured on that thread, when each message is handed to roscpp.
+  bool publisher_thread = false;
 };
 
 class RosPublisherSink : public OutputSink
@@ -36,6 +42,8 @@ class RosPublisherSink : public OutputSink
                    std::vector<VehicleDescription> vehicles, const PublisherSinkOptions& options);
 
   void write(const StepOutput& outputs) override;
+  /// With publisher_thread: waits until everything written has been published.
+  void finish() override;
 
   /// Each message's publish() call against its deadline, since the start
   /// (wall-clock pacing; odom, imu, odometry_sensor, tf, rotor_speeds, /clock).
@@ -51,6 +59,20 @@ class RosPublisherSink : public OutputSink
   ros::Publisher tf_, markers_, clock_;
   mutable std::mutex lateness_mutex_;
   LatenessHistogram lateness_;
+
+  void publish(const StepOutput& outputs);
+  /// What the publisher thread writes into: publish().
+  class Direct : public OutputSink
+  {
+   public:
+    explicit Direct(RosPublisherSink* sink) : sink_(sink) {}
+    void write(const StepOutput& outputs) override { sink_->publish(outputs); }
+
+   private:
+    RosPublisherSink* sink_;
+  };
+  Direct direct_ { this };
+  std::unique_ptr<ThreadedSink> thread_;  ///< last: it ends (drained) before the publishers go
 };
 
 }  // namespace ros_layer
