@@ -169,7 +169,11 @@ def main():
     finally:
         rospy.signal_shutdown("done")
         master.send_signal(signal.SIGINT)
-        master.wait(timeout=20)
+        try:
+            master.wait(timeout=20)
+        except subprocess.TimeoutExpired:  # a loaded machine: do not leave it running
+            master.kill()
+            master.wait()
 
 
 if __name__ == "__main__":

@@ -123,6 +123,7 @@ void Engine::start(Pacer* pacer)
 #ifdef __linux__
         // The default timer slack (50 us) would make every wake-up up to 50 us late.
         prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
+        prctl(PR_SET_NAME, "qs_physics", 0UL, 0UL, 0UL);  // its own line in top -H and perf
 #endif
         try
         {

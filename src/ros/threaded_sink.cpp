@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <stdexcept>
 
+#ifdef __linux__
+#include <sys/prctl.h>
+#endif
+
 namespace quadcopter_sim
 {
 namespace ros_layer
@@ -45,6 +49,9 @@ void ThreadedSink::write(const StepOutput& outputs)
 
 void ThreadedSink::run()
 {
+#ifdef __linux__
+  prctl(PR_SET_NAME, "qs_publisher", 0UL, 0UL, 0UL);  // its own line in top -H and perf
+#endif
   std::unique_lock<std::mutex> lock(mutex_);
   while (true)
   {
