@@ -132,6 +132,7 @@ add_library(${PROJECT_NAME}_ros
   src/ros/lockstep_pacer.cpp
   src/ros/markers.cpp
   src/ros/named_log.cpp
+  src/ros/own_recording.cpp
   src/ros/parameter_table.cpp
   src/ros/ros_publisher_sink.cpp
   src/ros/simulator_config.cpp
@@ -326,11 +327,11 @@ if(CATKIN_ENABLE_TESTING)
     add_rostest(test/ros/levels_${scenario}.test DEPENDENCIES ${PROJECT_NAME}_node ${PROJECT_NAME}_controller)
   endforeach()
   # The swarm node: 20 vehicles in lockstep against a single node, real time, contacts,
-  # bad per-vehicle parameters.
+  # bad per-vehicle parameters, its own recording.
   foreach(model newton_euler euler_lagrange)
     add_rostest(test/ros/swarm_lockstep.test ARGS model:=${model} DEPENDENCIES ${PROJECT_NAME}_node ${PROJECT_NAME}_swarm)
   endforeach()
-  foreach(scenario real_time nodelet crash push bad_parameters fleet)
+  foreach(scenario real_time nodelet crash push bad_parameters fleet own_recording)
     add_rostest(test/ros/swarm_${scenario}.test DEPENDENCIES ${PROJECT_NAME}_swarm ${PROJECT_NAME}_nodelets)
   endforeach()
   # The nodelet build flies the same take-off.

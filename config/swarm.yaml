@@ -52,3 +52,14 @@ select:
   first: 0            # index of the first vehicle in the list; optional; default 0
   #count: 10          # how many from `first`; optional; default all the rest
   name_prefix: ""     # only names starting with this; optional; default "" (all)
+
+# The own recording, as the single node's record/ keys (README, parameter table): every
+# vehicle's outputs of this process into ONE bag (/<name>/odom, /<name>/imu, ..., one
+# /tf per period with every vehicle), losslessly at any real-time factor and in every
+# time mode; complete when the node stops. A key of the whole swarm (not per vehicle).
+record:
+  path: ""            # the bag's path; optional; default "" = no recording
+                      # (launch/swarm.launch: record_outputs:=<path>)
+  #topics: [odom, imu, tf, rotor_speeds]   # any of odom, imu, tf, rotor_speeds, odometry_sensor,
+                      # markers, clock; optional; default these four (+ odometry_sensor when a
+                      # vehicle has it enabled)

@@ -22,7 +22,7 @@ using XmlRpc::XmlRpcValue;
 /// `controller` is a vehicle key (it can be overridden per vehicle).
 const std::set<std::string>& swarmKeys()
 {
-  static const std::set<std::string> keys = { "vehicles", "grid", "overrides", "contacts", "select" };
+  static const std::set<std::string> keys = { "vehicles", "grid", "overrides", "contacts", "select", "record" };
   return keys;
 }
 
@@ -31,6 +31,7 @@ const std::set<std::string>& swarmSubKeys()
   static const std::set<std::string> keys = {
     "grid/count",      "grid/spacing",      "grid/columns", "grid/origin",  "grid/name_prefix",   "contacts/enabled",
     "contacts/radius", "contacts/response", "select/first", "select/count", "select/name_prefix",
+    "record/path",     "record/topics",
   };
   return keys;
 }
@@ -159,7 +160,8 @@ const std::set<std::string>& swarmWideKeys()
 {
   static const std::set<std::string> keys = {
     "physics_rate", "publish_clock", "clock_rate",      "real_time_factor", "lossless_real_time_factor",
-    "start_paused", "lockstep",      "lockstep_period", "markers",          "output_queue_size"
+    "start_paused", "lockstep",      "lockstep_period", "markers",          "output_queue_size",
+    "record"  // the own recording: one bag for the whole swarm
   };
   return keys;
 }
@@ -395,6 +397,17 @@ std::vector<ConfigProblem> loadSwarmConfig(const XmlRpcValue& tree, const std::s
     if (selected)
       c.vehicles.push_back(vehicle);
   }
+  // The own recording: every vehicle of this process into one bag; odometry_sensor/odom
+  // by default when a vehicle has that sensor.
+  if (read.find("record") != nullptr && read.find("record")->getType() != XmlRpcValue::TypeStruct)
+    read.problem("record", "must be a map (path, topics)");
+  {
+    bool odometry_sensor = false;
+    for (const SwarmVehicleConfig& v : c.vehicles)
+      odometry_sensor = odometry_sensor || v.simulator.odometry_sensor_enabled;
+    const std::vector<ConfigProblem> record_problems = loadRecordOptions(tree, ns, odometry_sensor, &c.record);
+    problems.insert(problems.end(), record_problems.begin(), record_problems.end());
+  }
   if (problems.empty() && c.vehicles.empty())
     read.problem("select", "selects none of the " + std::to_string(names.size()) + " vehicles");
 
@@ -438,7 +451,7 @@ std::vector<std::string> unknownSwarmKeys(const XmlRpcValue& tree, const std::st
         keys.push_back(key);
   };
   vehicleUnknown(without(tree, swarmKeys()), ns);
-  for (const char* map : { "grid", "contacts", "select" })
+  for (const char* map : { "grid", "contacts", "select", "record" })
   {
     const XmlRpcValue* sub = findParameter(tree, map);
     if (sub == nullptr || sub->getType() != XmlRpcValue::TypeStruct)

@@ -91,6 +91,19 @@ SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_n
   sink_options.clock = timing_.publish_clock;
   sink_ = std::make_unique<RosPublisherSink>(handles, private_nh_, descriptions, sink_options);
   engine_->addSink(sink_.get());
+  if (!config_.record.path.empty())  // the own recording: every vehicle into one bag
+  {
+    try
+    {
+      recording_ = std::make_unique<OwnRecording>(config_.record, private_nh_.resolveName("record/path"), handles,
+                                                  descriptions, private_nh_.resolveName("markers"), NamedLog("swarm"));
+    }
+    catch (const ParameterError& e)
+    {
+      throw SwarmConfigError(e.what());
+    }
+    engine_->addSink(recording_->sink());
+  }
   engine_->setStepHook(this);
 
   if (timing_.lockstep)
@@ -169,6 +182,8 @@ void SwarmNode::stop()
 {
   if (engine_)
     engine_->stop();
+  if (recording_)
+    recording_->close();
 }
 
 // ---------------------------------------------------------------------------

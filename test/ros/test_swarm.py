@@ -306,6 +306,10 @@ class SwarmTest(unittest.TestCase):
             ("grid: {count: 3}\noverrides: {uav0: {controller: {position: {kp_xy: -1}}}}\n",
              "/bad/swarm/overrides/uav0/controller/position/kp_xy", "vehicle uav0"),
             ("grid: {count: 3}\noverrides: {uav7: {mass: 1.0}}\n", "/bad/swarm/overrides/uav7", "no vehicle"),
+            # The own recording: a bag that cannot be opened, an output that does not exist.
+            ("grid: {count: 2}\nrecord: {path: /nonexistent/directory/swarm.bag}\n", "/bad/swarm/record/path",
+             "cannot open the bag"),
+            ("grid: {count: 2}\nrecord: {topics: [odom, sonar]}\n", "/bad/swarm/record/topics", "entry 1"),
         ]
         for overrides, key, words in cases:
             status, output = self.run_swarm(overrides)

@@ -174,6 +174,36 @@ TEST(SwarmConfig, BadSwarmKeys)
   expectOneProblem(clean, kNs + "/vehicles", { "not a valid name" });
 }
 
+TEST(SwarmConfig, OwnRecordingKeysAreTheSwarmsAsTheSingleNodes)
+{
+  SwarmConfig config;
+  ASSERT_TRUE(loadSwarmConfig(shipped(), kNs, &config).empty());
+  EXPECT_TRUE(config.record.path.empty());  // off by default
+  // By default the offline tool's outputs; odometry_sensor/odom when a vehicle has it.
+  EXPECT_TRUE(config.record.streams.odom && config.record.streams.imu && config.record.streams.tf &&
+              config.record.streams.rotor_speeds);
+  EXPECT_FALSE(config.record.streams.odometry_sensor || config.record.streams.clock || config.record.streams.markers);
+  ASSERT_TRUE(loadSwarmConfig(shipped("overrides: {uav2: {odometry_sensor: {enabled: true}}}"), kNs, &config).empty());
+  EXPECT_TRUE(config.record.streams.odometry_sensor);
+
+  ASSERT_TRUE(loadSwarmConfig(shipped("record: {path: swarm.bag, topics: [odom, clock]}"), kNs, &config).empty());
+  EXPECT_EQ(config.record.path, "swarm.bag");
+  EXPECT_TRUE(config.record.streams.odom && config.record.streams.clock);
+  EXPECT_FALSE(config.record.streams.imu || config.record.streams.tf || config.record.streams.rotor_speeds);
+  EXPECT_TRUE(unknownSwarmKeys(shipped("record: {path: swarm.bag, topics: [odom]}"), kNs).empty());
+
+  expectOneProblem(shipped("record: {path: 3}"), kNs + "/record/path", { "must be a string" });
+  expectOneProblem(shipped("record: {topics: odom}"), kNs + "/record/topics", { "list of output names" });
+  expectOneProblem(shipped("record: {topics: [odom, sonar]}"), kNs + "/record/topics", { "entry 1 is not one" });
+  expectOneProblem(shipped("record: on"), kNs + "/record", { "must be a map" });
+  // One bag for the whole swarm, not per vehicle.
+  expectOneProblem(shipped("overrides: {uav1: {record: {path: uav1.bag}}}"), kNs + "/overrides/uav1/record",
+                   { "vehicle uav1", "whole swarm" });
+  const auto unknown = unknownSwarmKeys(shipped("record: {paht: swarm.bag}"), kNs);
+  ASSERT_EQ(unknown.size(), 1u);
+  EXPECT_EQ(unknown[0], kNs + "/record/paht");
+}
+
 TEST(SwarmConfig, SelectSplitsTheFleetByIndexAndByPrefix)
 {
   SwarmConfig config;

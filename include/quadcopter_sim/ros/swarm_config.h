@@ -10,6 +10,7 @@
 //   controller/enabled, controller/rate, controller/<keys of config/controller.yaml>
 //   contacts/enabled, contacts/radius, contacts/response
 //   select/first, select/count, select/name_prefix   the vehicles this process owns
+//   record/path, record/topics           the own recording: every vehicle's outputs in one bag
 //
 // Each vehicle's tree is the shared tree with its overrides laid over it; the single
 // node's loader (loadSimulatorConfig) then reads it, so every key of the single node
@@ -23,6 +24,7 @@
 #include <xmlrpcpp/XmlRpcValue.h>
 
 #include "quadcopter_sim/controller.h"
+#include "quadcopter_sim/ros/own_recording.h"
 #include "quadcopter_sim/ros/simulator_config.h"
 #include "quadcopter_sim/swarm.h"
 
@@ -47,6 +49,8 @@ struct SwarmConfig
   std::vector<SwarmVehicleConfig> vehicles;
   std::size_t fleet_size = 0;  ///< vehicles in the list before select/
   SwarmContactOptions contacts;
+  /// The own recording (record/path, record/topics; as the single node's).
+  RecordOptions record;
 };
 
 /// Reads and validates the whole swarm from `tree`, the parameter tree of the node's

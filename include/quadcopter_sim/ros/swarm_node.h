@@ -26,6 +26,7 @@
 #include "quadcopter_sim/RotorSpeeds.h"
 #include "quadcopter_sim/SetState.h"
 #include "quadcopter_sim/ros/engine.h"
+#include "quadcopter_sim/ros/own_recording.h"
 #include "quadcopter_sim/ros/pacer.h"
 #include "quadcopter_sim/ros/ros_publisher_sink.h"
 #include "quadcopter_sim/ros/swarm_config.h"
@@ -78,6 +79,7 @@ class SwarmNode : private StepHook
   SwarmCoupling coupling_;  ///< physics thread only
   std::unique_ptr<Engine> engine_;
   std::unique_ptr<RosPublisherSink> sink_;
+  std::unique_ptr<OwnRecording> recording_;  ///< record/path: every vehicle's outputs into one bag
   std::unique_ptr<Pacer> pacer_;
 
   struct VehicleIo
