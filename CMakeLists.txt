@@ -192,7 +192,8 @@ install(TARGETS ${PROJECT_NAME}_controller ${PROJECT_NAME}_core ${PROJECT_NAME}_
 install(DIRECTORY include/${PROJECT_NAME}/
   DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION}
 )
-catkin_install_python(PROGRAMS scripts/manoeuvre.py scripts/mission.py scripts/plot_bag
+catkin_install_python(PROGRAMS scripts/manoeuvre.py scripts/mission.py scripts/plot_bag scripts/plot_swarm
+  scripts/swarm_demo.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
 install(DIRECTORY config launch rviz
@@ -334,6 +335,8 @@ if(CATKIN_ENABLE_TESTING)
   foreach(scenario real_time nodelet crash push bad_parameters fleet own_recording)
     add_rostest(test/ros/swarm_${scenario}.test DEPENDENCIES ${PROJECT_NAME}_swarm ${PROJECT_NAME}_nodelets)
   endforeach()
+  # The swarm demo's mission on 4 vehicles, and its top view from the swarm's own recording.
+  add_rostest(test/ros/swarm_demo.test DEPENDENCIES ${PROJECT_NAME}_swarm)
   # The nodelet build flies the same take-off.
   add_rostest(test/ros/nodelet_takeoff.test DEPENDENCIES ${PROJECT_NAME}_nodelets)
 endif()

@@ -17,6 +17,8 @@
   <arg name="nodelet" default="false" doc="run the swarm as a nodelet in its own manager"/>
   <arg name="rviz" default="false" doc="open rviz with rviz/swarm.rviz"/>
   <arg name="output" default="screen"/>
+  <arg name="required" default="true" doc="shut the launch down when the swarm node ends"/>
+  <arg name="record_outputs" default="" doc="path of a bag in which the swarm records every vehicle's outputs, losslessly at any real-time factor (parameter record/path); empty = off"/>
   <!-- Time (docs/time.md), as sim.launch. -->
   <arg name="publish_clock" default="false" doc="the swarm is the time source: publishes /clock, sets /use_sim_time"/>
   <arg name="real_time_factor" default="" doc="1 = real time; empty = as in the config"/>
@@ -30,8 +32,8 @@
   <arg name="pkg" value="$(eval 'nodelet' if nodelet else 'quadcopter_sim')"/>
   <arg name="args" value="$(eval 'load quadcopter_sim/SwarmNodelet ' + name + '_manager' if nodelet else '')"/>
   <node if="$(arg nodelet)" pkg="nodelet" type="nodelet" name="$(arg name)_manager" args="manager"
-        output="$(arg output)" required="true"/>
-  <node pkg="$(arg pkg)" type="$(arg type)" name="$(arg name)" args="$(arg args)" output="$(arg output)" required="true">
+        output="$(arg output)" required="$(arg required)"/>
+  <node pkg="$(arg pkg)" type="$(arg type)" name="$(arg name)" args="$(arg args)" output="$(arg output)" required="$(arg required)">
     <rosparam command="load" file="$(find quadcopter_sim)/config/default.yaml"/>
     <rosparam command="load" ns="controller" file="$(find quadcopter_sim)/config/controller.yaml"/>
     <rosparam command="load" file="$(find quadcopter_sim)/config/swarm.yaml"/>
@@ -46,6 +48,7 @@
     <param if="$(arg lockstep)" name="lockstep" value="true"/>
     <param if="$(arg start_paused)" name="start_paused" value="true"/>
     <param if="$(eval arg('real_time_factor') != '')" name="real_time_factor" value="$(arg real_time_factor)"/>
+    <param if="$(eval arg('record_outputs') != '')" name="record/path" value="$(arg record_outputs)"/>
     <rosparam command="load" file="$(arg config)" if="$(eval arg('config') != '')"/>
   </node>
 
