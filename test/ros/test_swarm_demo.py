@@ -5,10 +5,12 @@ the formation points lie on one ring at the demo's altitude, every vehicle was w
 the arrival tolerance of its point while holding, and landed back at its start. Then
 the test stops the swarm (which closes its own recording), checks that the bag has
 every vehicle's odometry, and has scripts/plot_swarm draw the top view from it: a PNG
-is written. Every wait has a wall-clock deadline."""
+is written, and the minimum separation it finds in the bag agrees with the swarm's
+count of no contact. Every wait has a wall-clock deadline."""
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -111,6 +113,10 @@ class SwarmDemo(unittest.TestCase):
         self.assertEqual(plot.returncode, 0, plot.stdout)
         self.assertIn(png, plot.stdout)
         self.assertIn("%d vehicles" % count, plot.stdout)
+        # Its minimum separation, over every odometry stamp of the bag, agrees with no contact.
+        separation = re.search(r"minimum separation ([0-9.]+) m", plot.stdout)
+        self.assertIsNotNone(separation, plot.stdout)
+        self.assertGreater(float(separation.group(1)), CONTACT_DISTANCE)
         with open(png, "rb") as f:
             self.assertEqual(f.read(8), PNG_MAGIC)
         self.assertGreater(os.path.getsize(png), 20000)  # a drawn figure, not an empty canvas
