@@ -328,14 +328,16 @@ if(CATKIN_ENABLE_TESTING)
     add_rostest(test/ros/levels_${scenario}.test DEPENDENCIES ${PROJECT_NAME}_node ${PROJECT_NAME}_controller)
   endforeach()
   # The swarm node: 20 vehicles in lockstep against a single node, real time, contacts,
-  # bad per-vehicle parameters, its own recording.
+  # bad per-vehicle parameters.
   foreach(model newton_euler euler_lagrange)
     add_rostest(test/ros/swarm_lockstep.test ARGS model:=${model} DEPENDENCIES ${PROJECT_NAME}_node ${PROJECT_NAME}_swarm)
   endforeach()
-  foreach(scenario real_time nodelet crash push bad_parameters fleet own_recording)
+  foreach(scenario real_time nodelet crash push bad_parameters fleet)
     add_rostest(test/ros/swarm_${scenario}.test DEPENDENCIES ${PROJECT_NAME}_swarm ${PROJECT_NAME}_nodelets)
   endforeach()
-  # The swarm demo's mission on 4 vehicles, and its top view from the swarm's own recording.
+  # The swarm's own recording (every vehicle in one bag, nothing lost at factor 100); the
+  # swarm demo's mission on 4 vehicles, and its top view from that recording.
+  add_rostest(test/ros/swarm_own_recording.test DEPENDENCIES ${PROJECT_NAME}_swarm)
   add_rostest(test/ros/swarm_demo.test DEPENDENCIES ${PROJECT_NAME}_swarm)
   # The nodelet build flies the same take-off.
   add_rostest(test/ros/nodelet_takeoff.test DEPENDENCIES ${PROJECT_NAME}_nodelets)
