@@ -132,6 +132,7 @@ add_library(${PROJECT_NAME}_ros
   src/ros/lockstep_pacer.cpp
   src/ros/markers.cpp
   src/ros/named_log.cpp
+  src/ros/own_recording.cpp
   src/ros/parameter_table.cpp
   src/ros/ros_publisher_sink.cpp
   src/ros/simulator_config.cpp
@@ -192,7 +193,8 @@ install(TARGETS ${PROJECT_NAME}_controller ${PROJECT_NAME}_core ${PROJECT_NAME}_
 install(DIRECTORY include/${PROJECT_NAME}/
   DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION}
 )
-catkin_install_python(PROGRAMS scripts/manoeuvre.py scripts/mission.py scripts/plot_bag
+catkin_install_python(PROGRAMS scripts/manoeuvre.py scripts/mission.py scripts/plot_bag scripts/plot_swarm
+  scripts/swarm_demo.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
 install(DIRECTORY config launch rviz
@@ -335,6 +337,10 @@ if(CATKIN_ENABLE_TESTING)
   foreach(scenario real_time nodelet crash push bad_parameters fleet)
     add_rostest(test/ros/swarm_${scenario}.test DEPENDENCIES ${PROJECT_NAME}_swarm ${PROJECT_NAME}_nodelets)
   endforeach()
+  # The swarm's own recording (every vehicle in one bag, nothing lost at factor 100); the
+  # swarm demo's mission on 4 vehicles, and its top view from that recording.
+  add_rostest(test/ros/swarm_own_recording.test DEPENDENCIES ${PROJECT_NAME}_swarm)
+  add_rostest(test/ros/swarm_demo.test DEPENDENCIES ${PROJECT_NAME}_swarm)
   # The nodelet build flies the same take-off.
   add_rostest(test/ros/nodelet_takeoff.test DEPENDENCIES ${PROJECT_NAME}_nodelets)
 endif()
