@@ -11,7 +11,8 @@
 // update goes back (a simulation reset), the timeouts and the landed timer restart.
 //
 // Every input is answered with accepted / clamped / rejected and a reason, and
-// counted per level.
+// counted per level. As the Vehicle's answers (input_result.h), a rejection's reason
+// starts with "rejected: " and a clamp's with "clamped: ".
 #pragma once
 
 #include <array>
@@ -117,7 +118,7 @@ class FlightController
   InputResult setBodyRates(double time, const RateSetpoint& target);
   InputResult setRotorSpeeds(double time, const Eigen::Vector4d& rotor_speeds);
   /// Counts an input that the caller rejected before it got here (e.g. an unknown
-  /// frame of a message) under `level`.
+  /// frame of a message) under `level`; the answer's reason is "rejected: " + `reason`.
   InputResult reject(CommandLevel level, const std::string& reason);
 
   /// Arms: the rotors are driven by the last input (hold where it is when there is

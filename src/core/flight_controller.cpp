@@ -169,10 +169,10 @@ InputResult FlightController::refuse(CommandLevel level, const std::string& reas
 {
   InputCounters& counters = counters_[static_cast<int>(level)];
   ++counters.rejected;
-  counters.last_rejection = reason;
   InputResult result;
   result.status = InputStatus::kRejected;
-  result.reason = reason;
+  result.reason = "rejected: " + reason;  // as the Vehicle's answers (input_result.h)
+  counters.last_rejection = result.reason;
   return result;
 }
 
@@ -245,7 +245,7 @@ InputResult FlightController::setVelocity(double time, const VelocityCommand& co
   if (clamped)
   {
     result.status = InputStatus::kClamped;
-    result.reason = "limited to " + show(controller_.gains().max_horizontal_speed) + " m/s horizontally, " +
+    result.reason = "clamped: velocity limited to " + show(controller_.gains().max_horizontal_speed) + " m/s horizontally, " +
                     show(controller_.gains().max_vertical_speed) + " m/s vertically and " + show(max_yaw_rate) +
                     " rad/s of yaw rate";
   }
@@ -301,7 +301,7 @@ InputResult FlightController::setBodyRates(double time, const RateSetpoint& targ
   if (clamped)
   {
     result.status = InputStatus::kClamped;
-    result.reason = "body rates limited to " + show(controller_.gains().max_roll_pitch_rate) + " rad/s (roll, pitch) and " +
+    result.reason = "clamped: body rates limited to " + show(controller_.gains().max_roll_pitch_rate) + " rad/s (roll, pitch) and " +
                     show(controller_.gains().max_yaw_rate) + " rad/s (yaw)";
   }
   if (!admit(time, CommandLevel::kBodyRates, &result))
@@ -319,7 +319,7 @@ InputResult FlightController::setRotorSpeeds(double time, const Eigen::Vector4d&
   if ((rotor_speeds.array() > max_speed).any())
   {
     result.status = InputStatus::kClamped;
-    result.reason = "rotor speeds limited to " + show(max_speed) + " rad/s";
+    result.reason = "clamped: rotor speeds limited to " + show(max_speed) + " rad/s";
   }
   if (!admit(time, CommandLevel::kRotorSpeeds, &result))
     return result;
@@ -333,7 +333,7 @@ InputResult FlightController::arm(double time)
   if (!std::isfinite(time))
   {
     result.status = InputStatus::kRejected;
-    result.reason = "non-finite time";
+    result.reason = "rejected: non-finite time";
     return result;
   }
   if (armed_)

@@ -186,7 +186,7 @@ void ControllerNode::logEvents()
 void ControllerNode::report(const char* topic, const InputResult& result)
 {
   if (result.status == InputStatus::kRejected)
-    ROS_WARN_THROTTLE(1.0, "quadcopter_sim controller: rejected a message on %s: %s", topic, result.reason.c_str());
+    ROS_WARN_THROTTLE(1.0, "quadcopter_sim controller: %s: %s", topic, result.reason.c_str());  // "rejected: ..."
   else if (result.status == InputStatus::kClamped)
     ROS_WARN_THROTTLE(1.0, "quadcopter_sim controller: %s: %s", topic, result.reason.c_str());
   logEvents();

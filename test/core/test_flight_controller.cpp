@@ -6,7 +6,9 @@
 #include <cstdio>
 #include <functional>
 #include <limits>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -329,7 +331,7 @@ TEST(FlightController, WithoutArmOnFirstSetpointInputsAreRejectedUntilArmed)
   sp.position = Eigen::Vector3d(0, 0, 1);
   const InputResult r = f.fc.setPosition(0.0, sp);
   EXPECT_EQ(r.status, InputStatus::kRejected);
-  EXPECT_EQ(r.reason, "disarmed: arm before sending commands (arm_on_first_setpoint is off)");
+  EXPECT_EQ(r.reason, "rejected: disarmed: arm before sending commands (arm_on_first_setpoint is off)");
   EXPECT_EQ(f.fc.counters(CommandLevel::kPosition).rejected, 1u);
   EXPECT_EQ(f.fc.arm(0.0).status, InputStatus::kAccepted);
   f.run(1.0);
@@ -355,7 +357,7 @@ TEST(FlightController, DisarmStopsTheRotorsAndLaterInputsNeedArming)
   EXPECT_LT(f.sim.state().velocity.z(), -1.0);  // falling
   const InputResult r = f.fc.setPosition(f.sim.time(), sp);
   EXPECT_EQ(r.status, InputStatus::kRejected);
-  EXPECT_EQ(r.reason, "disarmed: arm again before sending commands");
+  EXPECT_EQ(r.reason, "rejected: disarmed: arm again before sending commands");
 }
 
 TEST(FlightController, TheLastInputChoosesTheLevel)
@@ -505,31 +507,31 @@ TEST(FlightController, BadInputsAreRejectedWithAReasonAndCounted)
   FlightController fc(p, ControllerGains());
   Setpoint sp;
   sp.position.x() = std::nan("");
-  EXPECT_EQ(fc.setPosition(0.0, sp).reason, "non-finite position or yaw");
+  EXPECT_EQ(fc.setPosition(0.0, sp).reason, "rejected: non-finite position or yaw");
   EXPECT_FALSE(fc.armed());  // a rejected input does not arm
   AttitudeSetpoint a;
   a.orientation = Eigen::Quaterniond(2.0, 0.0, 0.0, 0.0);
   a.thrust = 1.0;
-  EXPECT_EQ(fc.setAttitude(0.0, a).reason, "bad quaternion: norm 2 is not 1 (within 0.001)");
+  EXPECT_EQ(fc.setAttitude(0.0, a).reason, "rejected: bad quaternion: norm 2 is not 1 (within 0.001)");
   a.orientation = Eigen::Quaterniond::Identity();
   a.thrust = -1.0;
   const double max_thrust = maxThrust(p);
-  EXPECT_EQ(fc.setAttitude(0.0, a).reason, "thrust -1 N out of range [0, 11.92] N");
+  EXPECT_EQ(fc.setAttitude(0.0, a).reason, "rejected: thrust -1 N out of range [0, 11.92] N");
   EXPECT_NEAR(max_thrust, 11.92, 1e-9);
   RateSetpoint r;
   r.thrust = max_thrust * 1.01;
   EXPECT_EQ(fc.setBodyRates(0.0, r).status, InputStatus::kRejected);
   r.thrust = 5.0;
   r.body_rates.y() = std::numeric_limits<double>::infinity();
-  EXPECT_EQ(fc.setBodyRates(0.0, r).reason, "non-finite body rates");
-  EXPECT_EQ(fc.setRotorSpeeds(0.0, Eigen::Vector4d(1, -1, 1, 1)).reason, "rotor speeds must be finite and >= 0 rad/s");
+  EXPECT_EQ(fc.setBodyRates(0.0, r).reason, "rejected: non-finite body rates");
+  EXPECT_EQ(fc.setRotorSpeeds(0.0, Eigen::Vector4d(1, -1, 1, 1)).reason, "rejected: rotor speeds must be finite and >= 0 rad/s");
   VelocityCommand v;
   v.yaw_rate = std::nan("");
-  EXPECT_EQ(fc.setVelocity(0.0, v).reason, "non-finite velocity or yaw rate");
-  EXPECT_EQ(fc.setVelocity(std::nan(""), VelocityCommand()).reason, "non-finite time");
+  EXPECT_EQ(fc.setVelocity(0.0, v).reason, "rejected: non-finite velocity or yaw rate");
+  EXPECT_EQ(fc.setVelocity(std::nan(""), VelocityCommand()).reason, "rejected: non-finite time");
   EXPECT_EQ(fc.rejectedInputs(), 8u);
   EXPECT_EQ(fc.counters(CommandLevel::kAttitude).rejected, 2u);
-  EXPECT_EQ(fc.counters(CommandLevel::kAttitude).last_rejection, "thrust -1 N out of range [0, 11.92] N");
+  EXPECT_EQ(fc.counters(CommandLevel::kAttitude).last_rejection, "rejected: thrust -1 N out of range [0, 11.92] N");
   EXPECT_FALSE(fc.armed());
   EXPECT_EQ(fc.level(), CommandLevel::kNone);
   // Too fast: taken, limited, and said so.
@@ -537,10 +539,55 @@ TEST(FlightController, BadInputsAreRejectedWithAReasonAndCounted)
   v.velocity = Eigen::Vector3d(30.0, 40.0, 0.0);
   const InputResult clamped = fc.setVelocity(0.0, v);
   EXPECT_EQ(clamped.status, InputStatus::kClamped);
-  EXPECT_EQ(clamped.reason, "limited to 5 m/s horizontally, 3 m/s vertically and 5 rad/s of yaw rate");
+  EXPECT_EQ(clamped.reason, "clamped: velocity limited to 5 m/s horizontally, 3 m/s vertically and 5 rad/s of yaw rate");
   EXPECT_EQ(fc.counters(CommandLevel::kVelocity).clamped, 1u);
   EXPECT_EQ(fc.reject(CommandLevel::kVelocity, "unknown frame \"map\"").status, InputStatus::kRejected);
-  EXPECT_EQ(fc.counters(CommandLevel::kVelocity).last_rejection, "unknown frame \"map\"");
+  EXPECT_EQ(fc.counters(CommandLevel::kVelocity).last_rejection, "rejected: unknown frame \"map\"");
+}
+
+TEST(FlightController, EveryReasonStartsWithItsStatusAsTheVehiclesDo)
+{
+  // input_result.h: a refusal says "rejected: ...", a limit "clamped: ...", as the
+  // Vehicle's answers, so that front ends show one style for both.
+  const Parameters p = airborne();
+  FlightController fc(p, ControllerGains());
+  std::vector<InputResult> answers;
+  RateSetpoint r;
+  r.thrust = 5.0;
+  r.body_rates = Eigen::Vector3d(1e3, -1e3, 1e3);
+  answers.push_back(fc.setBodyRates(0.0, r));  // arms (arm_on_first_setpoint), clamped
+  answers.push_back(fc.setRotorSpeeds(0.0, Eigen::Vector4d::Constant(2.0 * p.max_rotor_speed)));
+  VelocityCommand v;
+  v.velocity = Eigen::Vector3d(0.0, 0.0, -100.0);
+  answers.push_back(fc.setVelocity(0.0, v));
+  Setpoint sp;
+  sp.yaw = std::numeric_limits<double>::infinity();
+  answers.push_back(fc.setPosition(0.0, sp));
+  answers.push_back(fc.reject(CommandLevel::kAttitude, "unknown frame \"map\""));
+  answers.push_back(fc.arm(std::nan("")));
+  const std::vector<InputStatus> expected = { InputStatus::kClamped,  InputStatus::kClamped,  InputStatus::kClamped,
+                                              InputStatus::kRejected, InputStatus::kRejected, InputStatus::kRejected };
+  ASSERT_EQ(answers.size(), expected.size());
+  for (std::size_t i = 0; i < answers.size(); ++i)
+  {
+    EXPECT_EQ(answers[i].status, expected[i]) << i;
+    const std::string prefix = std::string(toString(expected[i])) + ": ";
+    EXPECT_EQ(answers[i].reason.compare(0, prefix.size(), prefix), 0) << i << ": " << answers[i].reason;
+    EXPECT_GT(answers[i].reason.size(), prefix.size()) << i;  // and says why
+  }
+  EXPECT_EQ(answers[0].reason.find("clamped: body rates limited to "), 0u) << answers[0].reason;
+  EXPECT_EQ(answers[1].reason, "clamped: rotor speeds limited to " + [&]
+            {
+              std::ostringstream out;
+              out.precision(6);  // the FlightController's numbers: 6 significant digits
+              out << p.max_rotor_speed;
+              return out.str();
+            }() + " rad/s");
+  // An accepted input has no reason; a repeated arm says what happened but is no refusal.
+  EXPECT_TRUE(fc.setRotorSpeeds(0.0, Eigen::Vector4d::Zero()).reason.empty());
+  const InputResult again = fc.arm(0.0);
+  EXPECT_EQ(again.status, InputStatus::kAccepted);
+  EXPECT_EQ(again.reason, "already armed");
 }
 
 TEST(FlightControllerOptions, ValidationNamesEveryBadKey)
