@@ -106,6 +106,7 @@ include_directories(SYSTEM ${EIGEN3_INCLUDE_DIRS} ${catkin_INCLUDE_DIRS})
 add_library(${PROJECT_NAME}_core
   src/core/contacts.cpp
   src/core/controller.cpp
+  src/core/external_clock_schedule.cpp
   src/core/flight_controller.cpp
   src/core/imu_model.cpp
   src/core/output_schedule.cpp
@@ -132,6 +133,7 @@ add_library(${PROJECT_NAME}_ros
   src/ros/lockstep_pacer.cpp
   src/ros/markers.cpp
   src/ros/named_log.cpp
+  src/ros/pacer_factory.cpp
   src/ros/parameter_table.cpp
   src/ros/ros_publisher_sink.cpp
   src/ros/simulator_config.cpp
@@ -239,6 +241,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_swarm.cpp
     test/core/test_output_schedule.cpp
     test/core/test_vehicle.cpp
+    test/core/test_external_clock_schedule.cpp
     test/core/test_wall_clock_schedule.cpp
   )
   target_link_libraries(test_core ${PROJECT_NAME}_core)

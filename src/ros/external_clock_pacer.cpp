@@ -8,7 +8,14 @@ namespace quadcopter_sim
 {
 namespace ros_layer
 {
-ExternalClockPacer::ExternalClockPacer(ros::NodeHandle nh, Engine* engine) : engine_(engine)
+namespace
+{
+/// The longest wait for a /clock message: inputs and stop() wake the thread earlier.
+constexpr std::chrono::milliseconds kIdleWait(100);
+}  // namespace
+
+ExternalClockPacer::ExternalClockPacer(ros::NodeHandle nh, Engine* engine)
+  : engine_(engine), schedule_(engine->timeStep())
 {
   clock_sub_ = nh.subscribe<rosgraph_msgs::Clock>(
       "/clock", 10, [this](const rosgraph_msgs::Clock::ConstPtr& m) { onClock(m->clock); },
@@ -28,9 +35,7 @@ void ExternalClockPacer::onClock(const ros::Time& time)
 
 void ExternalClockPacer::run(Engine& engine, const std::atomic<bool>& running)
 {
-  const double dt = engine.timeStep();
-  bool anchored = false, warned_ahead = false, warned_jump = false, initial_published = false;
-  ros::Time origin;
+  schedule_.restart();
   while (running)
   {
     ros::Time now;
@@ -42,62 +47,43 @@ void ExternalClockPacer::run(Engine& engine, const std::atomic<bool>& running)
         });
     if (!have)
     {
-      engine.queue().waitUntil(std::chrono::steady_clock::now() + std::chrono::milliseconds(100));
+      engine.queue().waitUntil(std::chrono::steady_clock::now() + kIdleWait);
       engine.applyDue();
       continue;
     }
-    double sim_time = engine.time();
-    const bool paused = engine.paused();
-    if (!anchored)
+    if (!have_reference_)
     {
-      origin = stampAt(now, -sim_time);
-      anchored = true;
+      reference_ = now;
+      have_reference_ = true;
     }
-    else if ((now - origin).toSec() < sim_time - dt)
+    const ExternalClockSchedule::Due due =
+        schedule_.onReading((now - reference_).toSec(), engine.steps(), engine.paused());
+    if (due.anchored)
+      engine.setOrigin(stampAt(now, -engine.time()));  // this reading is the time of the current step
+    if (due.clock_jump)
     {
-      // The clock went backwards (e.g. a bag played with --loop): follow it from here.
-      origin = stampAt(now, -sim_time);
       ++engine.counters().clock_jumps;
-      if (!warned_jump)
-      {
+      if (schedule_.clockJumps() == 1)
         engine.log(0).warn(
             "/clock jumped backwards; continuing from the new time (warned once; /diagnostics counts the jumps)");
-        warned_jump = true;
-      }
     }
-    if (paused)
-      origin = stampAt(now, -sim_time);  // resume without catching up
-    engine.setOrigin(origin);
-    if (!initial_published && !paused)
-    {
+    if (due.begin)
       engine.begin();  // the initial state, stamped with the first clock
-      initial_published = true;
-    }
-    const double target = (now - origin).toSec();
-    int steps = 0;
-    while (!paused && sim_time + 0.5 * dt <= target && steps < kMaxCatchUpSteps)
-    {
-      sim_time += dt;
-      ++steps;
-    }
-    if (steps > 0)
-      engine.advance(engine.steps() + static_cast<std::uint64_t>(steps));
-    if (steps == kMaxCatchUpSteps && sim_time + 0.5 * dt <= target)
+    if (due.target > engine.steps())
+      engine.advance(due.target);
+    if (due.skipped)
     {
       ++engine.counters().schedule_resets;
       engine.setOrigin(stampAt(now, -engine.time()));
-      origin = engine.origin();
-      if (!warned_ahead)
-      {
-        engine.log(0).warn("/clock ran ahead by more than %d physics steps; skipping ahead", kMaxCatchUpSteps);
-        warned_ahead = true;
-      }
+      if (schedule_.resets() == 1)
+        engine.log(0).warn("/clock ran ahead by more than %llu physics steps; skipping ahead",
+                           static_cast<unsigned long long>(schedule_.maxCatchUpSteps()));
     }
     engine.applyDue();
     // Until the next /clock message (or an input that asks for the thread).
     const bool behind = engine.queue().locked([&] { return latest_ != now; });
     if (!behind)
-      engine.queue().waitUntil(std::chrono::steady_clock::now() + std::chrono::milliseconds(100));
+      engine.queue().waitUntil(std::chrono::steady_clock::now() + kIdleWait);
   }
 }
 

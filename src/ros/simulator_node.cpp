@@ -10,12 +10,10 @@
 #include "quadcopter_sim/ros/bag_sink.h"
 #include "quadcopter_sim/ros/bag_writer.h"
 #include "quadcopter_sim/ros/conversions.h"
-#include "quadcopter_sim/ros/external_clock_pacer.h"
-#include "quadcopter_sim/ros/lockstep_pacer.h"
+#include "quadcopter_sim/ros/pacer_factory.h"
 #include "quadcopter_sim/ros/ros_publisher_sink.h"
 #include "quadcopter_sim/ros/simulator_diagnostics.h"
 #include "quadcopter_sim/ros/simulator_services.h"
-#include "quadcopter_sim/ros/wall_clock_pacer.h"
 
 namespace quadcopter_sim
 {
@@ -159,16 +157,7 @@ SimulatorNode::SimulatorNode(const ros::NodeHandle& nh, const ros::NodeHandle& p
     throw ConfigError("invalid parameters (1):\n  " + private_nh_.resolveName("diagnostic_period") +
                       ": must be finite and > 0 [s]");
 
-  enum class Pacing
-  {
-    kWallClock,      ///< real time x real_time_factor on the monotonic clock (also the /clock source)
-    kExternalClock,  ///< follow another node's /clock
-    kLockstep        ///< one lockstep_period per command
-  };
-  const Pacing pacing = config_.lockstep         ? Pacing::kLockstep
-                        : config_.publish_clock  ? Pacing::kWallClock
-                        : ros::Time::isSimTime() ? Pacing::kExternalClock
-                                                 : Pacing::kWallClock;
+  const Pacing pacing = pacingOf(config_);
 
   std::vector<Vehicle> vehicles;
   try
@@ -193,19 +182,7 @@ SimulatorNode::SimulatorNode(const ros::NodeHandle& nh, const ros::NodeHandle& p
   options.start_paused = config_.start_paused;
   engine_ = std::make_unique<Engine>(std::move(vehicles), std::vector<VehicleDescription> { description }, options);
 
-  switch (pacing)
-  {
-    case Pacing::kLockstep:
-      pacer_ = std::make_unique<LockstepPacer>(static_cast<std::uint64_t>(config_.lockstep_steps), 1);
-      break;
-    case Pacing::kExternalClock:
-      pacer_ = std::make_unique<ExternalClockPacer>(nh_, engine_.get());
-      break;
-    case Pacing::kWallClock:
-      pacer_ = std::make_unique<WallClockPacer>(config_.options.time_step, config_.real_time_factor,
-                                                config_.lossless_real_time_factor, config_.publish_clock);
-      break;
-  }
+  pacer_ = makePacer(pacing, config_, nh_, engine_.get());
   engine_->setPacer(pacer_.get());
 
   PublisherSinkOptions publish;

@@ -10,6 +10,7 @@
 #include "quadcopter_sim/ros/conversions.h"
 #include "quadcopter_sim/ros/external_clock_pacer.h"
 #include "quadcopter_sim/ros/lockstep_pacer.h"
+#include "quadcopter_sim/ros/pacer_factory.h"
 #include "quadcopter_sim/ros/wall_clock_pacer.h"
 
 namespace quadcopter_sim
@@ -93,13 +94,7 @@ SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_n
   engine_->addSink(sink_.get());
   engine_->setStepHook(this);
 
-  if (timing_.lockstep)
-    pacer_ = std::make_unique<LockstepPacer>(static_cast<std::uint64_t>(timing_.lockstep_steps), engine_->size());
-  else if (timing_.publish_clock || !ros::Time::isSimTime())
-    pacer_ = std::make_unique<WallClockPacer>(timing_.options.time_step, timing_.real_time_factor,
-                                              timing_.lossless_real_time_factor, timing_.publish_clock);
-  else
-    pacer_ = std::make_unique<ExternalClockPacer>(nh_, engine_.get());
+  pacer_ = makePacer(timing_, nh_, engine_.get());
   engine_->setPacer(pacer_.get());
   if (timing_.start_paused)
     engine_->post([](Engine& e) { e.pauseNow(true); }, false);
