@@ -133,6 +133,7 @@ add_library(${PROJECT_NAME}_ros
   src/ros/lockstep_pacer.cpp
   src/ros/markers.cpp
   src/ros/named_log.cpp
+  src/ros/own_recording.cpp
   src/ros/pacer_factory.cpp
   src/ros/parameter_table.cpp
   src/ros/ros_publisher_sink.cpp

@@ -5,10 +5,6 @@
 #include <utility>
 #include <vector>
 
-#include <rosbag/exceptions.h>
-
-#include "quadcopter_sim/ros/bag_sink.h"
-#include "quadcopter_sim/ros/bag_writer.h"
 #include "quadcopter_sim/ros/conversions.h"
 #include "quadcopter_sim/ros/pacer_factory.h"
 #include "quadcopter_sim/ros/ros_publisher_sink.h"
@@ -41,109 +37,7 @@ SimulatorConfig loadOrThrow(const ros::NodeHandle& private_nh, const NamedLog& l
   return config;
 }
 
-/// A sink that stops (and says why) instead of stopping the simulation when the
-/// sink behind it fails, e.g. the recording's disk is full.
-class GuardedSink : public OutputSink
-{
- public:
-  GuardedSink(OutputSink* sink, const NamedLog& log, std::string what) : sink_(sink), log_(log), what_(std::move(what))
-  {
-  }
-  void write(const StepOutput& outputs) override
-  {
-    if (failed_)
-      return;
-    try
-    {
-      sink_->write(outputs);
-    }
-    catch (const std::exception& e)
-    {
-      fail(e);
-    }
-  }
-  void finish() override
-  {
-    if (failed_)
-      return;
-    try
-    {
-      sink_->finish();
-    }
-    catch (const std::exception& e)
-    {
-      fail(e);
-    }
-  }
-
- private:
-  void fail(const std::exception& e)
-  {
-    failed_ = true;
-    log_.error("%s stopped: %s", what_.c_str(), e.what());
-  }
-
-  OutputSink* sink_;
-  const NamedLog& log_;
-  std::string what_;
-  bool failed_ = false;
-};
-
-bool streamByName(const std::string& name, DueOutputs* streams)
-{
-  if (name == "odom")
-    streams->odom = true;
-  else if (name == "imu")
-    streams->imu = true;
-  else if (name == "tf")
-    streams->tf = true;
-  else if (name == "rotor_speeds")
-    streams->rotor_speeds = true;
-  else if (name == "odometry_sensor")
-    streams->odometry_sensor = true;
-  else if (name == "markers")
-    streams->markers = true;
-  else if (name == "clock")
-    streams->clock = true;
-  else
-    return false;
-  return true;
-}
 }  // namespace
-
-RecordOptions loadRecordOptions(const ros::NodeHandle& private_nh, const SimulatorConfig& config)
-{
-  RecordOptions record;
-  const std::string path_key = private_nh.resolveName("record/path");
-  const std::string topics_key = private_nh.resolveName("record/topics");
-  XmlRpc::XmlRpcValue value;
-  if (private_nh.getParam("record/path", value))
-  {
-    if (value.getType() != XmlRpc::XmlRpcValue::TypeString)
-      throw ConfigError("invalid parameters (1):\n  " + path_key + ": must be a string (the bag's path; empty = no recording)");
-    record.path = static_cast<std::string>(value);
-  }
-  // By default the outputs the offline tool writes: odom, imu, tf, rotor_speeds and,
-  // when enabled, odometry_sensor/odom.
-  record.streams.odom = record.streams.imu = record.streams.tf = record.streams.rotor_speeds = true;
-  record.streams.odometry_sensor = config.odometry_sensor_enabled;
-  if (private_nh.getParam("record/topics", value))
-  {
-    const std::string expected =
-        ": must be a list of output names (odom, imu, tf, rotor_speeds, odometry_sensor, markers, clock)";
-    if (value.getType() != XmlRpc::XmlRpcValue::TypeArray)
-      throw ConfigError("invalid parameters (1):\n  " + topics_key + expected);
-    record.streams = DueOutputs();
-    for (int i = 0; i < value.size(); ++i)
-    {
-      if (value[i].getType() != XmlRpc::XmlRpcValue::TypeString ||
-          !streamByName(static_cast<std::string>(value[i]), &record.streams))
-        throw ConfigError("invalid parameters (1):\n  " + topics_key + expected + "; entry " + std::to_string(i) +
-                          " is not one");
-    }
-  }
-  return record;
-}
 
 SimulatorNode::SimulatorNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_nh)
   : nh_(nh), private_nh_(private_nh)
@@ -196,26 +90,9 @@ SimulatorNode::SimulatorNode(const ros::NodeHandle& nh, const ros::NodeHandle& p
 
   if (!record_.path.empty())
   {
-    try
-    {
-      bag_ = std::make_unique<BagWriter>(record_.path);
-    }
-    catch (const rosbag::BagException& e)
-    {
-      throw ConfigError("invalid parameters (1):\n  " + private_nh_.resolveName("record/path") +
-                        ": cannot open the bag for writing: " + e.what());
-    }
-    BagSinkOptions bag;
-    bag.vehicles = { { nh_.resolveName("odom"), nh_.resolveName("imu"), nh_.resolveName("rotor_speeds"),
-                       nh_.resolveName("odometry_sensor/odom") } };
-    bag.tf_topic = "/tf";
-    bag.clock_topic = "/clock";
-    bag.markers_topic = nh_.resolveName("markers");
-    bag.streams = record_.streams;
-    bag.writer_thread = true;
-    bag_sink_ = std::make_unique<BagSink>(bag_.get(), bag, std::vector<VehicleDescription> { description });
-    recorder_ = std::make_unique<GuardedSink>(bag_sink_.get(), engine_->log(0), "recording to " + record_.path);
-    engine_->addSink(recorder_.get());
+    recording_ = std::make_unique<OwnRecording>(record_, private_nh_.resolveName("record/path"), nh_, description,
+                                                engine_->log(0));
+    engine_->addSink(recording_->sink());
   }
 
   wind_sub_ = nh_.subscribe("wind", 10, &SimulatorNode::onWind, this);
@@ -268,19 +145,8 @@ void SimulatorNode::start()
 void SimulatorNode::stop()
 {
   engine_->stop();
-  if (recorder_)
-  {
-    recorder_->finish();  // the last chunk
-    try
-    {
-      bag_->close();
-    }
-    catch (const std::exception& e)
-    {
-      engine_->log(0).error("closing the recording %s: %s", record_.path.c_str(), e.what());
-    }
-    recorder_.reset();
-  }
+  if (recording_)
+    recording_->close();  // the last chunk
 }
 
 NodeStatistics SimulatorNode::statistics() const

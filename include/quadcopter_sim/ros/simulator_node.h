@@ -18,6 +18,7 @@
 
 #include "quadcopter_sim/RotorSpeeds.h"
 #include "quadcopter_sim/ros/engine.h"
+#include "quadcopter_sim/ros/own_recording.h"
 #include "quadcopter_sim/ros/parameter_table.h"
 #include "quadcopter_sim/ros/simulator_config.h"
 #include "quadcopter_sim/ros/simulator_reconfigure.h"
@@ -26,8 +27,6 @@ namespace quadcopter_sim
 {
 namespace ros_layer
 {
-class BagSink;
-class BagWriter;
 class Pacer;
 class RosPublisherSink;
 class SimulatorDiagnostics;
@@ -49,19 +48,6 @@ struct NodeStatistics
   std::uint64_t clock_jumps = 0;            ///< times an external /clock went backwards
   std::uint64_t rejected_disturbances = 0;  ///< wind or wrench messages refused
 };
-
-/// The node's own recording (parameters record/path, record/topics): every message
-/// of the chosen outputs, written by the package's bag writer, losslessly.
-struct RecordOptions
-{
-  std::string path;  ///< empty: no recording
-  /// Streams to record: odom, imu, tf, rotor_speeds, odometry_sensor, markers, clock.
-  DueOutputs streams;
-};
-
-/// Reads record/path and record/topics from the private namespace; throws ConfigError
-/// naming the resolved key of a bad value.
-RecordOptions loadRecordOptions(const ros::NodeHandle& private_nh, const SimulatorConfig& config);
 
 class SimulatorNode
 {
@@ -109,9 +95,7 @@ class SimulatorNode
   std::unique_ptr<Engine> engine_;
   std::unique_ptr<Pacer> pacer_;
   std::unique_ptr<RosPublisherSink> publisher_;
-  std::unique_ptr<BagWriter> bag_;
-  std::unique_ptr<BagSink> bag_sink_;
-  std::unique_ptr<OutputSink> recorder_;  ///< the bag sink, guarded: a write error stops the recording only
+  std::unique_ptr<OwnRecording> recording_;
   std::unique_ptr<SimulatorServices> services_;
   std::unique_ptr<SimulatorDiagnostics> diagnostics_;
   ros::Subscriber command_sub_, wind_sub_, wrench_sub_;

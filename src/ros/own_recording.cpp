@@ -1,0 +1,168 @@
+#include "quadcopter_sim/ros/own_recording.h"
+
+#include <exception>
+#include <utility>
+#include <vector>
+
+#include <rosbag/exceptions.h>
+
+#include "quadcopter_sim/ros/bag_sink.h"
+#include "quadcopter_sim/ros/bag_writer.h"
+
+namespace quadcopter_sim
+{
+namespace ros_layer
+{
+namespace
+{
+/// A sink that stops (and says why) instead of stopping the simulation when the
+/// sink behind it fails, e.g. the recording's disk is full.
+class GuardedSink : public OutputSink
+{
+ public:
+  GuardedSink(OutputSink* sink, const NamedLog& log, std::string what) : sink_(sink), log_(log), what_(std::move(what))
+  {
+  }
+  void write(const StepOutput& outputs) override
+  {
+    if (failed_)
+      return;
+    try
+    {
+      sink_->write(outputs);
+    }
+    catch (const std::exception& e)
+    {
+      fail(e);
+    }
+  }
+  void finish() override
+  {
+    if (failed_)
+      return;
+    try
+    {
+      sink_->finish();
+    }
+    catch (const std::exception& e)
+    {
+      fail(e);
+    }
+  }
+
+ private:
+  void fail(const std::exception& e)
+  {
+    failed_ = true;
+    log_.error("%s stopped: %s", what_.c_str(), e.what());
+  }
+
+  OutputSink* sink_;
+  const NamedLog& log_;
+  std::string what_;
+  bool failed_ = false;
+};
+
+bool streamByName(const std::string& name, DueOutputs* streams)
+{
+  if (name == "odom")
+    streams->odom = true;
+  else if (name == "imu")
+    streams->imu = true;
+  else if (name == "tf")
+    streams->tf = true;
+  else if (name == "rotor_speeds")
+    streams->rotor_speeds = true;
+  else if (name == "odometry_sensor")
+    streams->odometry_sensor = true;
+  else if (name == "markers")
+    streams->markers = true;
+  else if (name == "clock")
+    streams->clock = true;
+  else
+    return false;
+  return true;
+}
+}  // namespace
+
+RecordOptions loadRecordOptions(const ros::NodeHandle& private_nh, const SimulatorConfig& config)
+{
+  RecordOptions record;
+  const std::string path_key = private_nh.resolveName("record/path");
+  const std::string topics_key = private_nh.resolveName("record/topics");
+  XmlRpc::XmlRpcValue value;
+  if (private_nh.getParam("record/path", value))
+  {
+    if (value.getType() != XmlRpc::XmlRpcValue::TypeString)
+      throw ParameterError("invalid parameters (1):\n  " + path_key + ": must be a string (the bag's path; empty = no recording)");
+    record.path = static_cast<std::string>(value);
+  }
+  // By default the outputs the offline tool writes: odom, imu, tf, rotor_speeds and,
+  // when enabled, odometry_sensor/odom.
+  record.streams.odom = record.streams.imu = record.streams.tf = record.streams.rotor_speeds = true;
+  record.streams.odometry_sensor = config.odometry_sensor_enabled;
+  if (private_nh.getParam("record/topics", value))
+  {
+    const std::string expected =
+        ": must be a list of output names (odom, imu, tf, rotor_speeds, odometry_sensor, markers, clock)";
+    if (value.getType() != XmlRpc::XmlRpcValue::TypeArray)
+      throw ParameterError("invalid parameters (1):\n  " + topics_key + expected);
+    record.streams = DueOutputs();
+    for (int i = 0; i < value.size(); ++i)
+    {
+      if (value[i].getType() != XmlRpc::XmlRpcValue::TypeString ||
+          !streamByName(static_cast<std::string>(value[i]), &record.streams))
+        throw ParameterError("invalid parameters (1):\n  " + topics_key + expected + "; entry " + std::to_string(i) +
+                          " is not one");
+    }
+  }
+  return record;
+}
+
+OwnRecording::OwnRecording(const RecordOptions& options, const std::string& path_key, const ros::NodeHandle& nh,
+                           const VehicleDescription& description, const NamedLog& log)
+  : path_(options.path), log_(log)
+{
+  try
+  {
+    bag_ = std::make_unique<BagWriter>(path_);
+  }
+  catch (const rosbag::BagException& e)
+  {
+    throw ParameterError("invalid parameters (1):\n  " + path_key + ": cannot open the bag for writing: " + e.what());
+  }
+  BagSinkOptions bag;
+  bag.vehicles = { { nh.resolveName("odom"), nh.resolveName("imu"), nh.resolveName("rotor_speeds"),
+                     nh.resolveName("odometry_sensor/odom") } };
+  bag.tf_topic = "/tf";
+  bag.clock_topic = "/clock";
+  bag.markers_topic = nh.resolveName("markers");
+  bag.streams = options.streams;
+  bag.writer_thread = true;
+  bag_sink_ = std::make_unique<BagSink>(bag_.get(), bag, std::vector<VehicleDescription> { description });
+  guarded_ = std::make_unique<GuardedSink>(bag_sink_.get(), log_, "recording to " + path_);
+}
+
+OwnRecording::~OwnRecording()
+{
+  close();
+}
+
+void OwnRecording::close()
+{
+  if (!guarded_)
+    return;
+  guarded_->finish();  // the last chunk
+  try
+  {
+    bag_->close();
+  }
+  catch (const std::exception& e)
+  {
+    log_.error("closing the recording %s: %s", path_.c_str(), e.what());
+  }
+  guarded_.reset();
+}
+
+}  // namespace ros_layer
+}  // namespace quadcopter_sim
