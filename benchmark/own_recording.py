@@ -128,9 +128,11 @@ def node_run(rospy, factor, duration, bag_path, clock, clock_rate, source):
         periods["/clock"] = int(round(1e9 / clock_rate))
     expected = {t: end_ns // p + 1 for t, p in periods.items() if clock or t != "/clock"}
     counts = {t: (info[t].message_count if t in info else 0) for t in expected}
-    return {"achieved": achieved, "simulated": end_ns * 1e-9, "resets": resets, "size": size,
-            "messages": sum(counts.values()),
-            "missing": {t.rsplit("/", 1)[-1]: expected[t] - counts[t] for t in expected}}
+    # On the wall clock a schedule reset moves the stamps' origin to keep them on ROS
+    # time (docs/time.md), so the stamps cannot be counted against the periods there.
+    missing = {t.rsplit("/", 1)[-1]: expected[t] - counts[t] for t in expected} if source else None
+    return {"achieved": achieved, "simulated": end_ns * 1e-9 if source else run[-1][1], "resets": resets,
+            "size": size, "messages": sum(counts.values()), "missing": missing}
 
 
 def offline_rate(workdir, duration=100.0):
@@ -154,7 +156,8 @@ def main():
     parser.add_argument("--no-clock", action="store_true", help="do not record /clock (1 kHz of simulated time)")
     parser.add_argument("--clock-rate", type=float, default=None, help="the node's clock_rate [Hz] (default: every step)")
     parser.add_argument("--wall", action="store_true",
-                        help="the node on the wall clock (no /clock source, /use_sim_time false; no /clock recorded)")
+                        help="the node on the wall clock (no /clock source, /use_sim_time false; no /clock recorded; "
+                             "the stamps follow ROS time, so the messages are not counted)")
     parser.add_argument("--dir", default=None, help="where the bags are written")
     args = parser.parse_args()
 
@@ -177,11 +180,12 @@ def main():
             for r in range(args.runs):
                 result = node_run(rospy, factor, args.duration, os.path.join(workdir, "own.bag"),
                                   not (args.no_clock or args.wall), args.clock_rate, not args.wall)
-                lossless = all(v == 0 for v in result["missing"].values())
+                missing = result["missing"]
+                verdict = ("n/a (wall clock)" if missing is None else "yes" if all(v == 0 for v in missing.values())
+                           else "NO: missing " + " ".join("%s=%d" % kv for kv in sorted(missing.items())))
                 line = "%9g  %3d  %15.0f  %13.1f  %8d  %8.0f  %6d  %s" % (
                     factor, r + 1, result["achieved"], result["simulated"], result["messages"], result["size"] / 1e6,
-                    result["resets"], "yes" if lossless else "NO: missing " + " ".join(
-                        "%s=%d" % kv for kv in sorted(result["missing"].items())))
+                    result["resets"], verdict)
                 if args.offline:
                     line += "  %14.0f" % (offline_rate(workdir) * TIME_STEP)
                 print(line)
