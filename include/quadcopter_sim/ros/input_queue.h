@@ -103,6 +103,15 @@ class InputQueue
   bool waitUntil(const TimePoint& deadline)
   {
     std::unique_lock<std::mutex> lock(mutex_);
+    if (TimePoint::clock::now() >= deadline)
+    {
+      // Late already (faster than real time, catching up): no wait, so no futex call
+      // and no unlocking; the same answer as wait_until would give. At a high
+      // real-time factor this is most wake-ups (docs/benchmarks.md, own recording).
+      const bool woken = woken_;
+      woken_ = false;
+      return woken;
+    }
     const bool woken = wake_.wait_until(lock, deadline, [this] { return woken_; });
     woken_ = false;
     return woken;
