@@ -18,8 +18,8 @@ ExternalClockPacer::ExternalClockPacer(ros::NodeHandle nh, Engine* engine)
   : engine_(engine), schedule_(engine->timeStep())
 {
   clock_sub_ = nh.subscribe<rosgraph_msgs::Clock>(
-      "/clock", 10, [this](const rosgraph_msgs::Clock::ConstPtr& m) { onClock(m->clock); },
-      ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+      "/clock", 10, [this](const rosgraph_msgs::Clock::ConstPtr& m) { onClock(m->clock); }, ros::VoidConstPtr(),
+      ros::TransportHints().tcpNoDelay());
 }
 
 void ExternalClockPacer::onClock(const ros::Time& time)

@@ -94,7 +94,8 @@ RecordOptions loadRecordOptions(const ros::NodeHandle& private_nh, const Simulat
   if (private_nh.getParam("record/path", value))
   {
     if (value.getType() != XmlRpc::XmlRpcValue::TypeString)
-      throw ParameterError("invalid parameters (1):\n  " + path_key + ": must be a string (the bag's path; empty = no recording)");
+      throw ParameterError("invalid parameters (1):\n  " + path_key +
+                           ": must be a string (the bag's path; empty = no recording)");
     record.path = static_cast<std::string>(value);
   }
   // By default the outputs the offline tool writes: odom, imu, tf, rotor_speeds and,
@@ -113,7 +114,7 @@ RecordOptions loadRecordOptions(const ros::NodeHandle& private_nh, const Simulat
       if (value[i].getType() != XmlRpc::XmlRpcValue::TypeString ||
           !streamByName(static_cast<std::string>(value[i]), &record.streams))
         throw ParameterError("invalid parameters (1):\n  " + topics_key + expected + "; entry " + std::to_string(i) +
-                          " is not one");
+                             " is not one");
     }
   }
   return record;

@@ -19,9 +19,9 @@ namespace
 {
 using test::kSeed;
 
-constexpr double kStep = 1e-3;       // 1 kHz physics [s]
-constexpr double kOrigin = 1.7e9;    // a bag recorded on the wall clock [s]
-constexpr double kMessage = 0.01;    // rosbag play publishes /clock at 100 Hz [s]
+constexpr double kStep = 1e-3;     // 1 kHz physics [s]
+constexpr double kOrigin = 1.7e9;  // a bag recorded on the wall clock [s]
+constexpr double kMessage = 0.01;  // rosbag play publishes /clock at 100 Hz [s]
 /// Readings are made up a small fraction of a step away from a step's boundary, so the
 /// rounding to the nearest step is not at a tie.
 constexpr double kOffStep = 0.1 * kStep;  // [s]
@@ -180,7 +180,7 @@ TEST(ExternalClockSchedule, PausedReadingsDueNothingAndNothingIsCaughtUpAfterwar
   f.paused = true;  // start_paused
   Due due = f.read(kOrigin);
   EXPECT_TRUE(due.anchored);
-  EXPECT_FALSE(due.begin);  // the initial state waits for the first reading while running
+  EXPECT_FALSE(due.begin);        // the initial state waits for the first reading while running
   for (int i = 1; i <= 200; ++i)  // two seconds of the clock go by
   {
     due = f.read(kOrigin + i * kMessage + kOffStep);
@@ -243,8 +243,8 @@ TEST(ExternalClockSchedule, NonFiniteReadingsAreIgnored)
   EXPECT_FALSE(f.schedule.anchored());
   f.read(kOrigin);
   f.read(kOrigin + kMessage + kOffStep);
-  for (const double bad : { std::nan(""), std::numeric_limits<double>::infinity(),
-                            -std::numeric_limits<double>::infinity() })
+  for (const double bad :
+       { std::nan(""), std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity() })
   {
     due = f.read(bad);
     EXPECT_EQ(due.target, 10u);
