@@ -245,9 +245,9 @@ InputResult FlightController::setVelocity(double time, const VelocityCommand& co
   if (clamped)
   {
     result.status = InputStatus::kClamped;
-    result.reason = "clamped: velocity limited to " + show(controller_.gains().max_horizontal_speed) + " m/s horizontally, " +
-                    show(controller_.gains().max_vertical_speed) + " m/s vertically and " + show(max_yaw_rate) +
-                    " rad/s of yaw rate";
+    result.reason = "clamped: velocity limited to " + show(controller_.gains().max_horizontal_speed) +
+                    " m/s horizontally, " + show(controller_.gains().max_vertical_speed) + " m/s vertically and " +
+                    show(max_yaw_rate) + " rad/s of yaw rate";
   }
   if (!admit(time, CommandLevel::kVelocity, &result))
     return result;
@@ -301,8 +301,8 @@ InputResult FlightController::setBodyRates(double time, const RateSetpoint& targ
   if (clamped)
   {
     result.status = InputStatus::kClamped;
-    result.reason = "clamped: body rates limited to " + show(controller_.gains().max_roll_pitch_rate) + " rad/s (roll, pitch) and " +
-                    show(controller_.gains().max_yaw_rate) + " rad/s (yaw)";
+    result.reason = "clamped: body rates limited to " + show(controller_.gains().max_roll_pitch_rate) +
+                    " rad/s (roll, pitch) and " + show(controller_.gains().max_yaw_rate) + " rad/s (yaw)";
   }
   if (!admit(time, CommandLevel::kBodyRates, &result))
     return result;

@@ -524,7 +524,8 @@ TEST(FlightController, BadInputsAreRejectedWithAReasonAndCounted)
   r.thrust = 5.0;
   r.body_rates.y() = std::numeric_limits<double>::infinity();
   EXPECT_EQ(fc.setBodyRates(0.0, r).reason, "rejected: non-finite body rates");
-  EXPECT_EQ(fc.setRotorSpeeds(0.0, Eigen::Vector4d(1, -1, 1, 1)).reason, "rejected: rotor speeds must be finite and >= 0 rad/s");
+  EXPECT_EQ(fc.setRotorSpeeds(0.0, Eigen::Vector4d(1, -1, 1, 1)).reason,
+            "rejected: rotor speeds must be finite and >= 0 rad/s");
   VelocityCommand v;
   v.yaw_rate = std::nan("");
   EXPECT_EQ(fc.setVelocity(0.0, v).reason, "rejected: non-finite velocity or yaw rate");
@@ -539,7 +540,8 @@ TEST(FlightController, BadInputsAreRejectedWithAReasonAndCounted)
   v.velocity = Eigen::Vector3d(30.0, 40.0, 0.0);
   const InputResult clamped = fc.setVelocity(0.0, v);
   EXPECT_EQ(clamped.status, InputStatus::kClamped);
-  EXPECT_EQ(clamped.reason, "clamped: velocity limited to 5 m/s horizontally, 3 m/s vertically and 5 rad/s of yaw rate");
+  EXPECT_EQ(clamped.reason,
+            "clamped: velocity limited to 5 m/s horizontally, 3 m/s vertically and 5 rad/s of yaw rate");
   EXPECT_EQ(fc.counters(CommandLevel::kVelocity).clamped, 1u);
   EXPECT_EQ(fc.reject(CommandLevel::kVelocity, "unknown frame \"map\"").status, InputStatus::kRejected);
   EXPECT_EQ(fc.counters(CommandLevel::kVelocity).last_rejection, "rejected: unknown frame \"map\"");
@@ -576,13 +578,16 @@ TEST(FlightController, EveryReasonStartsWithItsStatusAsTheVehiclesDo)
     EXPECT_GT(answers[i].reason.size(), prefix.size()) << i;  // and says why
   }
   EXPECT_EQ(answers[0].reason.find("clamped: body rates limited to "), 0u) << answers[0].reason;
-  EXPECT_EQ(answers[1].reason, "clamped: rotor speeds limited to " + [&]
-            {
-              std::ostringstream out;
-              out.precision(6);  // the FlightController's numbers: 6 significant digits
-              out << p.max_rotor_speed;
-              return out.str();
-            }() + " rad/s");
+  EXPECT_EQ(
+      answers[1].reason, "clamped: rotor speeds limited to " +
+                             [&]
+                             {
+                               std::ostringstream out;
+                               out.precision(6);  // the FlightController's numbers: 6 significant digits
+                               out << p.max_rotor_speed;
+                               return out.str();
+                             }() +
+                             " rad/s");
   // An accepted input has no reason; a repeated arm says what happened but is no refusal.
   EXPECT_TRUE(fc.setRotorSpeeds(0.0, Eigen::Vector4d::Zero()).reason.empty());
   const InputResult again = fc.arm(0.0);
