@@ -126,6 +126,16 @@ std::vector<ConfigProblem> loadRecordOptions(const XmlRpc::XmlRpcValue& tree, co
   return problems;
 }
 
+RecordOptions loadRecordOptions(const ros::NodeHandle& private_nh, bool odometry_sensor)
+{
+  XmlRpc::XmlRpcValue tree;
+  if (!private_nh.getParam("", tree))
+    tree = XmlRpc::XmlRpcValue();
+  RecordOptions record;
+  throwIfProblems(loadRecordOptions(tree, private_nh.getNamespace(), odometry_sensor, &record));
+  return record;
+}
+
 OwnRecording::OwnRecording(const RecordOptions& options, const std::string& path_key,
                            const std::vector<ros::NodeHandle>& handles, std::vector<VehicleDescription> vehicles,
                            const std::string& markers_topic, const NamedLog& log)

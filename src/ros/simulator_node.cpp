@@ -6,12 +6,10 @@
 #include <vector>
 
 #include "quadcopter_sim/ros/conversions.h"
-#include "quadcopter_sim/ros/external_clock_pacer.h"
-#include "quadcopter_sim/ros/lockstep_pacer.h"
+#include "quadcopter_sim/ros/pacer_factory.h"
 #include "quadcopter_sim/ros/ros_publisher_sink.h"
 #include "quadcopter_sim/ros/simulator_diagnostics.h"
 #include "quadcopter_sim/ros/simulator_services.h"
-#include "quadcopter_sim/ros/wall_clock_pacer.h"
 
 namespace quadcopter_sim
 {
@@ -41,38 +39,19 @@ SimulatorConfig loadOrThrow(const ros::NodeHandle& private_nh, const NamedLog& l
 
 }  // namespace
 
-RecordOptions loadRecordOptions(const ros::NodeHandle& private_nh, const SimulatorConfig& config)
-{
-  XmlRpc::XmlRpcValue tree;
-  if (!private_nh.getParam("", tree))
-    tree = XmlRpc::XmlRpcValue();
-  RecordOptions record;
-  throwIfProblems(loadRecordOptions(tree, private_nh.getNamespace(), config.odometry_sensor_enabled, &record));
-  return record;
-}
-
 SimulatorNode::SimulatorNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_nh)
   : nh_(nh), private_nh_(private_nh)
 {
   const NamedLog log(nh_.getNamespace());
   config_ = loadOrThrow(private_nh_, log);
-  record_ = loadRecordOptions(private_nh_, config_);
+  record_ = loadRecordOptions(private_nh_, config_.odometry_sensor_enabled);
   double diagnostic_period = kDefaultDiagnosticPeriod;
   private_nh_.param("diagnostic_period", diagnostic_period, kDefaultDiagnosticPeriod);
   if (!(diagnostic_period > 0.0) || !std::isfinite(diagnostic_period))
     throw ConfigError("invalid parameters (1):\n  " + private_nh_.resolveName("diagnostic_period") +
                       ": must be finite and > 0 [s]");
 
-  enum class Pacing
-  {
-    kWallClock,      ///< real time x real_time_factor on the monotonic clock (also the /clock source)
-    kExternalClock,  ///< follow another node's /clock
-    kLockstep        ///< one lockstep_period per command
-  };
-  const Pacing pacing = config_.lockstep         ? Pacing::kLockstep
-                        : config_.publish_clock  ? Pacing::kWallClock
-                        : ros::Time::isSimTime() ? Pacing::kExternalClock
-                                                 : Pacing::kWallClock;
+  const Pacing pacing = pacingOf(config_);
 
   std::vector<Vehicle> vehicles;
   try
@@ -97,19 +76,7 @@ SimulatorNode::SimulatorNode(const ros::NodeHandle& nh, const ros::NodeHandle& p
   options.start_paused = config_.start_paused;
   engine_ = std::make_unique<Engine>(std::move(vehicles), std::vector<VehicleDescription> { description }, options);
 
-  switch (pacing)
-  {
-    case Pacing::kLockstep:
-      pacer_ = std::make_unique<LockstepPacer>(static_cast<std::uint64_t>(config_.lockstep_steps), 1);
-      break;
-    case Pacing::kExternalClock:
-      pacer_ = std::make_unique<ExternalClockPacer>(nh_, engine_.get());
-      break;
-    case Pacing::kWallClock:
-      pacer_ = std::make_unique<WallClockPacer>(config_.options.time_step, config_.real_time_factor,
-                                                config_.lossless_real_time_factor, config_.publish_clock);
-      break;
-  }
+  pacer_ = makePacer(pacing, config_, nh_, engine_.get());
   engine_->setPacer(pacer_.get());
 
   PublisherSinkOptions publish;
@@ -181,7 +148,7 @@ void SimulatorNode::stop()
 {
   engine_->stop();
   if (recording_)
-    recording_->close();
+    recording_->close();  // the last chunk
 }
 
 NodeStatistics SimulatorNode::statistics() const

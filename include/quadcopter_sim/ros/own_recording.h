@@ -40,6 +40,10 @@ struct RecordOptions
 std::vector<ConfigProblem> loadRecordOptions(const XmlRpc::XmlRpcValue& tree, const std::string& ns,
                                              bool odometry_sensor, RecordOptions* options);
 
+/// The same for a node: the tree of `private_nh`'s namespace; throws ParameterError
+/// naming the resolved key of every bad value.
+RecordOptions loadRecordOptions(const ros::NodeHandle& private_nh, bool odometry_sensor);
+
 /// The recording of one engine's outputs into one bag.
 class OwnRecording
 {

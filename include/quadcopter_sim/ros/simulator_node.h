@@ -49,10 +49,6 @@ struct NodeStatistics
   std::uint64_t rejected_disturbances = 0;  ///< wind or wrench messages refused
 };
 
-/// Reads record/path and record/topics from the private namespace; throws ConfigError
-/// naming the resolved key of a bad value.
-RecordOptions loadRecordOptions(const ros::NodeHandle& private_nh, const SimulatorConfig& config);
-
 class SimulatorNode
 {
  public:
@@ -99,7 +95,7 @@ class SimulatorNode
   std::unique_ptr<Engine> engine_;
   std::unique_ptr<Pacer> pacer_;
   std::unique_ptr<RosPublisherSink> publisher_;
-  std::unique_ptr<OwnRecording> recording_;  ///< record/path: the engine's outputs into a bag
+  std::unique_ptr<OwnRecording> recording_;
   std::unique_ptr<SimulatorServices> services_;
   std::unique_ptr<SimulatorDiagnostics> diagnostics_;
   ros::Subscriber command_sub_, wind_sub_, wrench_sub_;
