@@ -110,6 +110,7 @@ add_library(${PROJECT_NAME}_core
   src/core/imu_model.cpp
   src/core/output_schedule.cpp
   src/core/parameters.cpp
+  src/core/progress_line.cpp
   src/core/rotation.cpp
   src/core/simulator.cpp
   src/core/state.cpp
@@ -174,16 +175,19 @@ add_library(${PROJECT_NAME}_offline
 target_link_libraries(${PROJECT_NAME}_offline ${PROJECT_NAME}_ros ${catkin_LIBRARIES} yaml-cpp)
 add_dependencies(${PROJECT_NAME}_offline ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
 
-add_executable(${PROJECT_NAME}_offline_tool src/ros/offline_main.cpp)
+add_executable(${PROJECT_NAME}_offline_tool src/ros/offline_cli.cpp src/ros/offline_main.cpp)
 set_target_properties(${PROJECT_NAME}_offline_tool PROPERTIES OUTPUT_NAME ${PROJECT_NAME}_offline)
 target_link_libraries(${PROJECT_NAME}_offline_tool ${PROJECT_NAME}_offline ${catkin_LIBRARIES} ${Boost_LIBRARIES})
+# The same for a swarm: every vehicle's commands from one bag, every vehicle's outputs into one.
+add_executable(${PROJECT_NAME}_swarm_offline src/ros/offline_cli.cpp src/ros/swarm_offline_main.cpp)
+target_link_libraries(${PROJECT_NAME}_swarm_offline ${PROJECT_NAME}_offline ${catkin_LIBRARIES} ${Boost_LIBRARIES})
 
 # The README's parameter tables, written from the code's tables.
 add_executable(${PROJECT_NAME}_parameter_docs src/ros/parameter_docs_main.cpp)
 target_link_libraries(${PROJECT_NAME}_parameter_docs ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
 
 # ---------------------------------------------------------------------------
-install(TARGETS ${PROJECT_NAME}_controller ${PROJECT_NAME}_core ${PROJECT_NAME}_node ${PROJECT_NAME}_nodelets ${PROJECT_NAME}_offline ${PROJECT_NAME}_offline_tool ${PROJECT_NAME}_parameter_docs ${PROJECT_NAME}_ros ${PROJECT_NAME}_swarm
+install(TARGETS ${PROJECT_NAME}_controller ${PROJECT_NAME}_core ${PROJECT_NAME}_node ${PROJECT_NAME}_nodelets ${PROJECT_NAME}_offline ${PROJECT_NAME}_offline_tool ${PROJECT_NAME}_parameter_docs ${PROJECT_NAME}_ros ${PROJECT_NAME}_swarm ${PROJECT_NAME}_swarm_offline
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
@@ -238,6 +242,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_contacts.cpp
     test/core/test_swarm.cpp
     test/core/test_output_schedule.cpp
+    test/core/test_progress_line.cpp
     test/core/test_vehicle.cpp
     test/core/test_wall_clock_schedule.cpp
   )
@@ -255,6 +260,7 @@ if(CATKIN_ENABLE_TESTING)
     test/ros/test_parameter_table.cpp
     test/ros/test_reconfigure.cpp
     test/ros/test_simulator_config.cpp
+    test/ros/test_offline_swarm.cpp
     test/ros/test_offline_units.cpp
     test/ros/test_swarm_config.cpp
   )
@@ -330,6 +336,8 @@ if(CATKIN_ENABLE_TESTING)
   foreach(model newton_euler euler_lagrange)
     add_rostest(test/ros/swarm_lockstep.test ARGS model:=${model} DEPENDENCIES ${PROJECT_NAME}_node ${PROJECT_NAME}_swarm)
   endforeach()
+  # The swarm offline reproduces the swarm node in lockstep, byte for byte.
+  add_rostest(test/ros/swarm_lockstep_offline.test DEPENDENCIES ${PROJECT_NAME}_swarm ${PROJECT_NAME}_swarm_offline)
   foreach(scenario real_time nodelet crash push bad_parameters fleet)
     add_rostest(test/ros/swarm_${scenario}.test DEPENDENCIES ${PROJECT_NAME}_swarm ${PROJECT_NAME}_nodelets)
   endforeach()

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -10,30 +11,52 @@
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 
+#include <geometry_msgs/PoseStamped.h>
+
 #include "quadcopter_sim/RotorSpeeds.h"
 #include "quadcopter_sim/ros/bag_sink.h"
 #include "quadcopter_sim/ros/bag_writer.h"
 #include "quadcopter_sim/ros/engine.h"
+#include "quadcopter_sim/ros/controller_node.h"
 #include "quadcopter_sim/ros/conversions.h"
 #include "quadcopter_sim/ros/output_schedule.h"
 #include "quadcopter_sim/rotation.h"
+#include "quadcopter_sim/swarm.h"
 #include "quadcopter_sim/vehicle.h"
 
 namespace quadcopter_sim
 {
 namespace ros_layer
 {
-std::vector<TimedCommand> readCommandsFromBag(const std::string& path, const std::string& topic)
+namespace
 {
-  rosbag::Bag bag;
+/// An unstamped command takes the bag's record time; a record time of TIME_MIN (the
+/// smallest a bag holds) stands for 0, e.g. a simulated-time recording that starts
+/// at 0.
+ros::Time stampOf(const ros::Time& header_stamp, const rosbag::MessageInstance& m)
+{
+  if (header_stamp.isZero() && m.getTime() > ros::TIME_MIN)
+    return m.getTime();
+  return header_stamp;
+}
+
+void openForReading(rosbag::Bag* bag, const std::string& path)
+{
   try
   {
-    bag.open(path, rosbag::bagmode::Read);
+    bag->open(path, rosbag::bagmode::Read);
   }
   catch (const rosbag::BagException& e)
   {
     throw std::runtime_error("cannot read the bag " + path + ": " + e.what());
   }
+}
+}  // namespace
+
+std::vector<TimedCommand> readCommandsFromBag(const std::string& path, const std::string& topic)
+{
+  rosbag::Bag bag;
+  openForReading(&bag, path);
   std::vector<TimedCommand> commands;
   rosbag::View view(bag, rosbag::TopicQuery(topic));
   for (const rosbag::MessageInstance& m : view)
@@ -41,13 +64,7 @@ std::vector<TimedCommand> readCommandsFromBag(const std::string& path, const std
     const RotorSpeeds::ConstPtr message = m.instantiate<RotorSpeeds>();
     if (!message)
       throw std::runtime_error(topic + " in " + path + " is not quadcopter_sim/RotorSpeeds");
-    // An unstamped command takes the bag's record time; a record time of TIME_MIN
-    // (the smallest a bag holds) stands for 0, e.g. a simulated-time recording
-    // that starts at 0.
-    ros::Time stamp = message->header.stamp;
-    if (stamp.isZero() && m.getTime() > ros::TIME_MIN)
-      stamp = m.getTime();
-    commands.push_back({ stamp, fromRotorSpeeds(*message) });
+    commands.push_back({ stampOf(message->header.stamp, m), fromRotorSpeeds(*message) });
   }
   // Stable: commands with equal stamps keep the order in which they were recorded.
   std::stable_sort(commands.begin(), commands.end(),
@@ -97,15 +114,80 @@ std::vector<TimedCommand> readCommandsFromCsv(const std::string& path)
 
 namespace
 {
-BagSinkOptions sinkOptions(const SimulatorConfig& config, const OfflineOptions& options)
+/// Steps per batch (and call of the progress callback): about 64 k vehicle-steps
+/// (tens of milliseconds of work), so that the call costs nothing measurable.
+std::uint64_t batchSteps(std::size_t vehicles)
 {
-  BagSinkOptions sink;
-  sink.vehicles = { VehicleBagTopics::under(options.ns.empty() ? "" : "/" + options.ns) };
-  sink.streams.markers = false;
-  sink.writer_thread = options.writer_thread;
-  (void)config;
-  return sink;
+  return std::max<std::uint64_t>(1, (std::uint64_t { 1 } << 16) / std::max<std::size_t>(1, vehicles));
 }
+
+/// Runs `engine` (origin set, sinks added) for `steps` steps from its start: every
+/// input of `inputs` (ordered by stamp) handed to `push(input, step)` at the first
+/// step that starts at or after its stamp (one before the origin: step 0; one at or
+/// after the end: never). Of several inputs of one vehicle at one step, the last one
+/// wins, as in the node, where each arrival replaces the command. The inputs are
+/// queued a batch of steps ahead only, so a long run does not hold them all in the
+/// queue. Finishes the sinks.
+template <class Input, class Push>
+void runEngine(Engine& engine, const std::vector<Input>& inputs, std::uint64_t steps, const OfflineOptions& options,
+               Push push)
+{
+  const double dt = engine.timeStep();
+  const ros::Time origin = engine.origin();
+  const std::uint64_t chunk = batchSteps(engine.size());
+  std::size_t next = 0;
+  std::uint64_t n = 0;  // the step of inputs[next]; the start of step n is n dt, as the simulator counts it
+  engine.begin();
+  for (std::uint64_t done = 0; done < steps;)
+  {
+    const std::uint64_t end = std::min(steps, done + chunk);
+    for (; next < inputs.size(); ++next)
+    {
+      while (n < steps && stampAt(origin, static_cast<double>(n) * dt) < inputs[next].stamp)
+        ++n;
+      if (n >= end)
+        break;  // a later batch (or after the end of the run)
+      push(inputs[next], n);
+    }
+    engine.advance(end);
+    done = end;
+    if (options.progress)
+      options.progress(done, steps);
+  }
+  engine.finishSinks();
+}
+
+void queueCommand(Engine& engine, std::size_t vehicle, const Eigen::Vector4d& command, std::uint64_t step)
+{
+  EngineInput input;
+  input.kind = EngineInput::Kind::kCommand;
+  input.vehicle = vehicle;
+  input.command = command;
+  engine.queue().push(std::move(input), [step](const EngineInput&, std::uint64_t) { return step; }, false);
+}
+
+std::uint64_t stepsOf(const OfflineOptions& options, double dt)
+{
+  return static_cast<std::uint64_t>(std::llround(options.duration / dt));
+}
+
+/// The rotor commands of the vehicles flown from outside (`from_outside(i)`): those of an
+/// in-process controller are not the run's inputs.
+template <class FromOutside>
+void addCommandCounters(const Engine& engine, FromOutside from_outside, OfflineSummary* summary)
+{
+  for (std::size_t i = 0; i < engine.size(); ++i)
+  {
+    if (!from_outside(i))
+      continue;
+    const VehicleCounters counters = engine.vehicle(i).counters();
+    summary->commands_applied += counters.accepted_commands + counters.clamped_commands;
+    summary->commands_clamped += counters.clamped_commands;
+    summary->commands_rejected += counters.rejected_commands;
+  }
+}
+
+// --- one vehicle ------------------------------------------------------------------
 
 std::vector<VehicleDescription> descriptions(const SimulatorConfig& config, const OfflineOptions& options)
 {
@@ -118,6 +200,16 @@ std::vector<VehicleDescription> descriptions(const SimulatorConfig& config, cons
   return { d };
 }
 
+BagSinkOptions sinkOptions(const std::vector<VehicleDescription>& vehicles, const OfflineOptions& options)
+{
+  BagSinkOptions sink;
+  for (const VehicleDescription& d : vehicles)
+    sink.vehicles.push_back(VehicleBagTopics::under(d.ns));
+  sink.streams.markers = false;
+  sink.writer_thread = options.writer_thread;
+  return sink;
+}
+
 OfflineSummary simulate(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
                         const OfflineOptions& options, BagSink* sink)
 {
@@ -128,33 +220,128 @@ OfflineSummary simulate(const SimulatorConfig& config, const std::vector<TimedCo
   Engine engine(std::move(vehicles), descriptions(config, options), EngineOptions());
   engine.addSink(sink);
   engine.setOrigin(options.origin);
-  const double dt = config.options.time_step;
-  const auto steps = static_cast<std::uint64_t>(std::llround(options.duration / dt));
-  // Each command from the first step that starts at or after its stamp (in order; of
-  // several at one step the last one wins, as in the node, where each arrival
-  // replaces the command). The start of step n is n dt, as the simulator counts it.
-  std::uint64_t n = 0;
-  for (const TimedCommand& command : commands)
-  {
-    while (n < steps && stampAt(options.origin, static_cast<double>(n) * dt) < command.stamp)
-      ++n;
-    if (n >= steps)
-      break;  // after the end of the run
-    EngineInput input;
-    input.kind = EngineInput::Kind::kCommand;
-    input.command = command.rotor_speeds;
-    engine.queue().push(std::move(input), [n](const EngineInput&, std::uint64_t) { return n; }, false);
-  }
-  engine.begin();
-  engine.advance(steps);
-  sink->finish();
-  const VehicleCounters counters = engine.vehicle(0).counters();
+  const std::uint64_t steps = stepsOf(options, engine.timeStep());
+  runEngine(engine, commands, steps, options, [&engine](const TimedCommand& command, std::uint64_t step)
+            { queueCommand(engine, 0, command.rotor_speeds, step); });
   OfflineSummary summary;
   summary.steps = steps;
   summary.messages = sink->messages();
-  summary.commands_applied = counters.accepted_commands + counters.clamped_commands;
-  summary.commands_clamped = counters.clamped_commands;
-  summary.commands_rejected = counters.rejected_commands;
+  addCommandCounters(engine, [](std::size_t) { return true; }, &summary);
+  return summary;
+}
+
+// --- a swarm ------------------------------------------------------------------------
+
+/// The descriptions of the swarm node's vehicles: topics under /<ns>/<name>, frames
+/// <name>/<base_frame> in one tf tree, markers in the namespace <name>.
+std::vector<VehicleDescription> swarmDescriptions(const SwarmConfig& config, const OfflineOptions& options)
+{
+  std::vector<VehicleDescription> result;
+  for (const SwarmVehicleConfig& v : config.vehicles)
+  {
+    VehicleDescription d;
+    d.ns = swarmVehicleNamespace(options.ns, v.name);
+    d.world_frame = v.simulator.world_frame;
+    d.base_frame = v.name + "/" + v.simulator.base_frame;
+    d.marker_ns = v.name;
+    d.params = v.simulator.params;
+    result.push_back(d);
+  }
+  return result;
+}
+
+/// The core's swarm as the swarm node sets it up, without the command watchdog (the
+/// commands are the schedule, as for one vehicle offline).
+std::vector<SwarmVehicleSetup> offlineSetups(const SwarmConfig& config)
+{
+  std::vector<SwarmVehicleSetup> setups;
+  for (const SwarmVehicleConfig& v : config.vehicles)
+  {
+    setups.push_back(toSwarmVehicleSetup(v));
+    setups.back().vehicle = vehicleConfig(v.simulator, true);
+    setups.back().vehicle.base_frame = v.name + "/" + v.simulator.base_frame;
+  }
+  return setups;
+}
+
+/// The swarm's step hook: the coupling around every step.
+class CouplingHook : public StepHook
+{
+ public:
+  explicit CouplingHook(SwarmCoupling* coupling) : coupling_(coupling) {}
+  void beforeStep(std::vector<Vehicle>& vehicles) override { coupling_->beforeStep(vehicles); }
+  void afterStep(std::vector<Vehicle>& vehicles) override { coupling_->afterStep(vehicles); }
+
+ private:
+  SwarmCoupling* coupling_;
+};
+
+OfflineSummary simulateSwarm(const SwarmConfig& config, const std::vector<SwarmInput>& inputs,
+                             const OfflineOptions& options, BagSink* sink)
+{
+  for (const SwarmInput& input : inputs)
+    if (input.vehicle >= config.vehicles.size())
+      throw std::invalid_argument("an input for vehicle #" + std::to_string(input.vehicle) + " of a swarm of " +
+                                  std::to_string(config.vehicles.size()));
+  const std::vector<SwarmVehicleSetup> setups = offlineSetups(config);
+  SwarmCoupling coupling(setups, config.contacts);
+  CouplingHook hook(&coupling);
+  Engine engine(makeVehicles(setups), swarmDescriptions(config, options), EngineOptions());
+  engine.setStepHook(&hook);
+  engine.addSink(sink);
+  engine.setOrigin(options.origin);
+  const std::uint64_t steps = stepsOf(options, engine.timeStep());
+  OfflineSummary summary;
+  runEngine(engine, inputs, steps, options,
+            [&engine, &coupling, &summary](const SwarmInput& input, std::uint64_t step)
+            {
+              if (input.kind == SwarmInput::Kind::kCommand)
+              {
+                queueCommand(engine, input.vehicle, input.rotor_speeds, step);
+                return;
+              }
+              // As the swarm node applies a setpoint: on the physics thread, at its step.
+              EngineInput call;
+              call.vehicle = input.vehicle;
+              call.call = [&coupling, &summary, vehicle = input.vehicle, setpoint = input.setpoint](Engine& e)
+              {
+                const SetpointStatus status = coupling.setSetpoint(vehicle, setpoint);
+                if (status == SetpointStatus::kAccepted)
+                {
+                  ++summary.setpoints_applied;
+                  return;
+                }
+                ++summary.setpoints_rejected;
+                if (e.log(vehicle).allow(NamedLog::kRejectedCommand, 1.0))
+                  e.log(vehicle).warn("setpoint %s", toString(status));
+              };
+              engine.queue().push(std::move(call), [step](const EngineInput&, std::uint64_t) { return step; }, false);
+            });
+  summary.steps = steps;
+  summary.messages = sink->messages();
+  summary.vehicles = engine.size();
+  addCommandCounters(engine, [&coupling](std::size_t i) { return !coupling.hasController(i); }, &summary);
+  summary.contacts = coupling.contactCount();
+  summary.crashes = coupling.crashCount();
+  summary.pushes = coupling.pushCount();
+  return summary;
+}
+
+/// Opens `path` with the writer of options.writer, runs `run(bag)` and closes it.
+template <class Run>
+OfflineSummary withBag(const OfflineOptions& options, const std::string& path, Run run)
+{
+  if (options.writer == OfflineOptions::Writer::kRosbag)
+  {
+    rosbag::Bag bag;
+    bag.open(path, rosbag::bagmode::Write);
+    const OfflineSummary summary = run(&bag);
+    bag.close();
+    return summary;
+  }
+  BagWriter bag(path);
+  const OfflineSummary summary = run(&bag);
+  bag.close();
   return summary;
 }
 
@@ -163,32 +350,118 @@ OfflineSummary simulate(const SimulatorConfig& config, const std::vector<TimedCo
 OfflineSummary runOffline(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
                           const OfflineOptions& options, rosbag::Bag* bag)
 {
-  BagSink sink(bag, sinkOptions(config, options), descriptions(config, options));
+  const std::vector<VehicleDescription> vehicles = descriptions(config, options);
+  BagSink sink(bag, sinkOptions(vehicles, options), vehicles);
   return simulate(config, commands, options, &sink);
 }
 
 OfflineSummary runOffline(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
                           const OfflineOptions& options, BagWriter* bag)
 {
-  BagSink sink(bag, sinkOptions(config, options), descriptions(config, options));
+  const std::vector<VehicleDescription> vehicles = descriptions(config, options);
+  BagSink sink(bag, sinkOptions(vehicles, options), vehicles);
   return simulate(config, commands, options, &sink);
 }
 
 OfflineSummary runOffline(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
                           const OfflineOptions& options, const std::string& path)
 {
-  if (options.writer == OfflineOptions::Writer::kRosbag)
+  return withBag(options, path, [&](auto* bag) { return runOffline(config, commands, options, bag); });
+}
+
+std::string swarmVehicleNamespace(const std::string& ns, const std::string& name)
+{
+  std::string prefix = ns;
+  while (!prefix.empty() && prefix.back() == '/')
+    prefix.pop_back();
+  if (!prefix.empty() && prefix.front() != '/')
+    prefix = "/" + prefix;
+  return prefix + "/" + name;
+}
+
+SwarmInputs readSwarmInputsFromBag(const std::string& path, const SwarmConfig& config, const std::string& ns)
+{
+  struct Source
   {
-    rosbag::Bag bag;
-    bag.open(path, rosbag::bagmode::Write);
-    const OfflineSummary summary = runOffline(config, commands, options, &bag);
-    bag.close();
-    return summary;
+    std::size_t vehicle;
+    SwarmInput::Kind kind;
+  };
+  std::map<std::string, Source> sources;
+  std::vector<std::string> topics;
+  for (std::size_t i = 0; i < config.vehicles.size(); ++i)
+  {
+    // The topic the swarm node subscribes for this vehicle.
+    const bool controlled = config.vehicles[i].controller_enabled;
+    const std::string topic =
+        swarmVehicleNamespace(ns, config.vehicles[i].name) + (controlled ? "/setpoint" : "/command/rotor_speeds");
+    sources[topic] = { i, controlled ? SwarmInput::Kind::kSetpoint : SwarmInput::Kind::kCommand };
+    topics.push_back(topic);
   }
-  BagWriter bag(path);
-  const OfflineSummary summary = runOffline(config, commands, options, &bag);
-  bag.close();
-  return summary;
+  rosbag::Bag bag;
+  openForReading(&bag, path);
+  SwarmInputs result;
+  rosbag::View view(bag, rosbag::TopicQuery(topics));
+  for (const rosbag::MessageInstance& m : view)
+  {
+    const Source& source = sources.at(m.getTopic());
+    SwarmInput input;
+    input.vehicle = source.vehicle;
+    input.kind = source.kind;
+    if (source.kind == SwarmInput::Kind::kCommand)
+    {
+      const RotorSpeeds::ConstPtr message = m.instantiate<RotorSpeeds>();
+      if (!message)
+        throw std::runtime_error(m.getTopic() + " in " + path + " is not quadcopter_sim/RotorSpeeds");
+      input.stamp = stampOf(message->header.stamp, m);
+      input.rotor_speeds = fromRotorSpeeds(*message);
+      ++result.commands;
+    }
+    else
+    {
+      const geometry_msgs::PoseStamped::ConstPtr message = m.instantiate<geometry_msgs::PoseStamped>();
+      if (!message)
+        throw std::runtime_error(m.getTopic() + " in " + path + " is not geometry_msgs/PoseStamped");
+      // As the swarm node checks a setpoint.
+      const std::string& world = config.vehicles[source.vehicle].simulator.world_frame;
+      if (!setpointFromPose(message->pose, &input.setpoint) ||
+          (!message->header.frame_id.empty() && message->header.frame_id != world))
+      {
+        if (result.rejected_setpoints++ == 0)
+          result.first_rejection = m.getTopic() + " at " + std::to_string(m.getTime().toSec()) +
+                                   " s: non-finite, a bad orientation, or a frame other than \"" + world + "\"";
+        continue;
+      }
+      input.stamp = stampOf(message->header.stamp, m);
+      ++result.setpoints;
+    }
+    result.inputs.push_back(input);
+  }
+  // Stable: inputs with equal stamps keep the order in which they were recorded.
+  std::stable_sort(result.inputs.begin(), result.inputs.end(),
+                   [](const SwarmInput& a, const SwarmInput& b) { return a.stamp < b.stamp; });
+  return result;
+}
+
+OfflineSummary runSwarmOffline(const SwarmConfig& config, const std::vector<SwarmInput>& inputs,
+                               const OfflineOptions& options, rosbag::Bag* bag)
+{
+  const std::vector<VehicleDescription> vehicles = swarmDescriptions(config, options);
+  BagSink sink(bag, sinkOptions(vehicles, options), vehicles);
+  return simulateSwarm(config, inputs, options, &sink);
+}
+
+OfflineSummary runSwarmOffline(const SwarmConfig& config, const std::vector<SwarmInput>& inputs,
+                               const OfflineOptions& options, BagWriter* bag)
+{
+  const std::vector<VehicleDescription> vehicles = swarmDescriptions(config, options);
+  BagSink sink(bag, sinkOptions(vehicles, options), vehicles);
+  return simulateSwarm(config, inputs, options, &sink);
+}
+
+OfflineSummary runSwarmOffline(const SwarmConfig& config, const std::vector<SwarmInput>& inputs,
+                               const OfflineOptions& options, const std::string& path)
+{
+  return withBag(options, path, [&](auto* bag) { return runSwarmOffline(config, inputs, options, bag); });
 }
 
 }  // namespace ros_layer

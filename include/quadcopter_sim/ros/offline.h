@@ -2,8 +2,16 @@
 // node's outputs (odom, imu, rotor_speeds, tf) into a bag, as fast as the machine
 // goes and losing nothing. It produces the same messages as the node in lockstep
 // for the same commands (see docs/time.md).
+//
+// The same for a swarm: the commands of every vehicle (rotor speeds, or setpoints for
+// the in-process controllers) from one bag, the outputs of every vehicle into one
+// bag. Both are the engine (engine.h) with the bag sink and no pacer; the swarm adds
+// the swarm node's step hook (the core's SwarmCoupling: controllers and contacts). A
+// vehicle of an offline swarm writes the same messages as the single offline tool
+// given its configuration and commands.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -11,7 +19,9 @@
 #include <ros/time.h>
 #include <Eigen/Core>
 
+#include "quadcopter_sim/controller.h"
 #include "quadcopter_sim/ros/simulator_config.h"
+#include "quadcopter_sim/ros/swarm_config.h"
 
 namespace rosbag
 {
@@ -43,7 +53,10 @@ std::vector<TimedCommand> readCommandsFromCsv(const std::string& path);
 
 struct OfflineOptions
 {
-  std::string ns = "quadcopter";  ///< topics are written as /<ns>/odom etc. (and /tf)
+  /// Topics are written as /<ns>/odom etc. (and /tf). For a swarm: the namespace of
+  /// the swarm (the swarm node's), the vehicles' topics are /<ns>/<name>/odom etc.; ""
+  /// for the root.
+  std::string ns = "quadcopter";
   ros::Time origin;               ///< ROS time of simulated time 0
   double duration = 0.0;          ///< simulated time to run [s]
   /// Write the bag on a second thread, so that simulating and writing overlap. The
@@ -59,15 +72,27 @@ struct OfflineOptions
     kRosbag
   };
   Writer writer = Writer::kBagWriter;
+  /// Called on the simulating thread, every few ten thousand vehicle-steps, with the
+  /// steps done and the steps of the whole run (for a progress line); none when empty.
+  std::function<void(std::uint64_t done, std::uint64_t total)> progress;
 };
 
 struct OfflineSummary
 {
   std::uint64_t steps = 0;
   std::uint64_t messages = 0;
+  /// Rotor commands, summed over the vehicles flown from outside (a swarm's in-process
+  /// controllers' commands are not counted).
   std::uint64_t commands_applied = 0;
   std::uint64_t commands_rejected = 0;
   std::uint64_t commands_clamped = 0;
+  // A swarm only.
+  std::uint64_t vehicles = 1;
+  std::uint64_t setpoints_applied = 0;
+  std::uint64_t setpoints_rejected = 0;  ///< by the coupling (a crashed vehicle, no controller)
+  std::uint64_t contacts = 0;            ///< contacts begun (SwarmCoupling::contactCount)
+  std::uint64_t crashes = 0;
+  std::uint64_t pushes = 0;
 };
 
 /// Simulates `duration` seconds from the configured initial state. A command with
@@ -87,6 +112,63 @@ OfflineSummary runOffline(const SimulatorConfig& config, const std::vector<Timed
 /// cannot write, e.g. a full disk) and what runOffline() throws.
 OfflineSummary runOffline(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
                           const OfflineOptions& options, const std::string& path);
+
+// --- a swarm ----------------------------------------------------------------------
+
+/// One input of an offline swarm: a rotor command, or a setpoint for the in-process
+/// controller, of vehicle `vehicle` (its index in SwarmConfig::vehicles), from `stamp`.
+struct SwarmInput
+{
+  enum class Kind
+  {
+    kCommand,
+    kSetpoint
+  };
+  ros::Time stamp;
+  std::size_t vehicle = 0;
+  Kind kind = Kind::kCommand;
+  Eigen::Vector4d rotor_speeds = Eigen::Vector4d::Zero();  ///< kCommand
+  Setpoint setpoint;                                       ///< kSetpoint
+};
+
+struct SwarmInputs
+{
+  /// Ordered by stamp; inputs with equal stamps in the bag's order.
+  std::vector<SwarmInput> inputs;
+  std::uint64_t commands = 0;
+  std::uint64_t setpoints = 0;
+  /// Setpoint messages refused as the swarm node refuses them (non-finite, a bad
+  /// orientation, a frame other than the world frame); not in `inputs`.
+  std::uint64_t rejected_setpoints = 0;
+  std::string first_rejection;  ///< what was wrong with the first one, naming the topic
+};
+
+/// The namespace of the topics of vehicle `name` of a swarm in namespace `ns` ("" or
+/// "/" for the root): "/uav0", "/fleet/uav0".
+std::string swarmVehicleNamespace(const std::string& ns, const std::string& name);
+
+/// The inputs of the vehicles of `config` (a swarm in namespace `ns`) from one bag, on
+/// the topics the swarm node subscribes: <vehicle>/setpoint (geometry_msgs/PoseStamped)
+/// for a vehicle with an in-process controller, <vehicle>/command/rotor_speeds for the
+/// others. Stamps as readCommandsFromBag. Throws std::runtime_error when the bag cannot
+/// be read or one of the topics has another type.
+SwarmInputs readSwarmInputsFromBag(const std::string& path, const SwarmConfig& config, const std::string& ns);
+
+/// Simulates the swarm of `config` for options.duration seconds from its initial
+/// states: every vehicle as runOffline() simulates one (no command watchdog; an input
+/// with stamp s from the first step that starts at or after s), with the in-process
+/// controllers and contacts of the swarm node between the steps. Writes every output
+/// due of every vehicle into `bag` under options.ns (one /tf message per tf period
+/// with every vehicle), in the bag sink's order (bag_sink.h). Throws
+/// std::invalid_argument for an input of a vehicle the swarm does not have, and what
+/// the bag throws.
+OfflineSummary runSwarmOffline(const SwarmConfig& config, const std::vector<SwarmInput>& inputs,
+                               const OfflineOptions& options, rosbag::Bag* bag);
+OfflineSummary runSwarmOffline(const SwarmConfig& config, const std::vector<SwarmInput>& inputs,
+                               const OfflineOptions& options, BagWriter* bag);
+/// Opens `path` with the writer of options.writer, runs, closes (as runOffline).
+OfflineSummary runSwarmOffline(const SwarmConfig& config, const std::vector<SwarmInput>& inputs,
+                               const OfflineOptions& options, const std::string& path);
 
 }  // namespace ros_layer
 }  // namespace quadcopter_sim
