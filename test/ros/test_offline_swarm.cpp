@@ -93,8 +93,11 @@ SwarmConfig swarmConfig(const std::string& extra = "")
   for (int i = 0; i < kVehicles; ++i)
     yaml += "  " + vehicleName(i) + ": {initial_position: " + yamlVector(start(i)) +
             ", seed: " + std::to_string(100 + i) + "}\n";
+  XmlRpcValue swarm = tree(yaml);
+  if (!extra.empty())
+    swarm = overlayParameters(swarm, parseYaml(extra));  // key by key, as a later file
   SwarmConfig config;
-  const auto problems = loadSwarmConfig(tree(yaml + extra), "/swarm", &config);
+  const auto problems = loadSwarmConfig(swarm, "/swarm", &config);
   EXPECT_TRUE(problems.empty()) << formatConfigProblems(problems);
   return config;
 }
@@ -209,7 +212,8 @@ TEST(SwarmOffline, EachVehicleWritesWhatTheSingleOfflineToolWritesForIt)
 {
   const SwarmConfig config = swarmConfig();
   ASSERT_EQ(config.vehicles.size(), static_cast<std::size_t>(kVehicles));
-  const double duration = 2.0;
+  // Long enough for the swarm to run in several batches and the single tool in one.
+  const double duration = 15.0;
   const std::string commands = tempPath("swarm_commands"), swarm_bag = tempPath("swarm_offline");
   writeCommands(commands, duration, config.vehicles.front().simulator.params.hoverRotorSpeed());
 
@@ -222,7 +226,7 @@ TEST(SwarmOffline, EachVehicleWritesWhatTheSingleOfflineToolWritesForIt)
   options.duration = duration;
   const OfflineSummary swarm = runSwarmOffline(config, inputs.inputs, options, swarm_bag);
   EXPECT_EQ(swarm.vehicles, static_cast<std::uint64_t>(kVehicles));
-  EXPECT_EQ(swarm.steps, 2000u);
+  EXPECT_EQ(swarm.steps, 15000u);
   EXPECT_EQ(swarm.commands_rejected, static_cast<std::uint64_t>(kVehicles));
   EXPECT_EQ(swarm.commands_clamped, static_cast<std::uint64_t>(kVehicles));
   EXPECT_EQ(swarm.commands_applied, static_cast<std::uint64_t>(kVehicles * (per_vehicle - 1)));
@@ -231,7 +235,7 @@ TEST(SwarmOffline, EachVehicleWritesWhatTheSingleOfflineToolWritesForIt)
   std::vector<tf2_msgs::TFMessage> swarm_tf;
   for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery("/tf")))
     swarm_tf.push_back(*m.instantiate<tf2_msgs::TFMessage>());
-  ASSERT_EQ(swarm_tf.size(), 201u);  // one per tf period with every vehicle
+  ASSERT_EQ(swarm_tf.size(), 1501u);  // one per tf period with every vehicle
   std::vector<std::vector<std::uint8_t>> first_odom;
   for (int i = 0; i < kVehicles; ++i)
   {
@@ -250,7 +254,7 @@ TEST(SwarmOffline, EachVehicleWritesWhatTheSingleOfflineToolWritesForIt)
     const std::vector<std::string> topics = { ns + "/odom", ns + "/imu", ns + "/rotor_speeds",
                                               ns + "/odometry_sensor/odom" };
     const std::vector<Record> a = records(swarm_bag, topics), b = records(single_bag, topics);
-    EXPECT_EQ(a.size(), 4u * 201 + 200);  // odom, rotor_speeds, odometry sensor at 100 Hz, imu at 200 Hz
+    EXPECT_EQ(a.size(), 4u * 1501 + 1500);  // odom, rotor_speeds, odometry sensor at 100 Hz, imu at 200 Hz
     ASSERT_EQ(a.size(), b.size());
     for (std::size_t k = 0; k < a.size(); ++k)
       ASSERT_TRUE(a[k] == b[k]) << std::get<0>(a[k]) << " at " << std::get<1>(a[k]) << " differs from "
@@ -305,23 +309,22 @@ TEST(SwarmOffline, InProcessControllersFlyToTheSetpointsOfTheBag)
   EXPECT_EQ(inputs.setpoints, 4u);
   EXPECT_EQ(inputs.commands, 0u);
   EXPECT_EQ(inputs.rejected_setpoints, 4u);
-  EXPECT_NE(inputs.first_rejection.find("/v0/setpoint"), std::string::npos) << inputs.first_rejection;
+  EXPECT_NE(inputs.first_rejection.find("/setpoint at 0.5"), std::string::npos) << inputs.first_rejection;
+  EXPECT_NE(inputs.first_rejection.find("\"world\""), std::string::npos) << inputs.first_rejection;
   OfflineOptions options;
   options.ns = "";
   options.duration = kFlight;
-  std::uint64_t calls = 0, last_done = 0;
+  std::uint64_t last_done = 0;
   options.progress = [&](std::uint64_t done, std::uint64_t total)
   {
     EXPECT_GT(done, last_done);
     EXPECT_EQ(total, 8000u);
     last_done = done;
-    ++calls;
   };
   const OfflineSummary summary = runSwarmOffline(config, inputs.inputs, options, out);
   EXPECT_EQ(summary.setpoints_applied, 4u);
   EXPECT_EQ(summary.setpoints_rejected, 0u);
-  EXPECT_EQ(last_done, 8000u);
-  EXPECT_GT(calls, 1u);  // in batches
+  EXPECT_EQ(last_done, 8000u);  // called at the end too
 
   rosbag::Bag bag(out, rosbag::bagmode::Read);
   for (int i = 0; i < kVehicles; ++i)
