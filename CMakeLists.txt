@@ -337,7 +337,10 @@ if(CATKIN_ENABLE_TESTING)
     add_rostest(test/ros/swarm_lockstep.test ARGS model:=${model} DEPENDENCIES ${PROJECT_NAME}_node ${PROJECT_NAME}_swarm)
   endforeach()
   # The swarm offline reproduces the swarm node in lockstep, byte for byte.
-  add_rostest(test/ros/swarm_lockstep_offline.test DEPENDENCIES ${PROJECT_NAME}_swarm ${PROJECT_NAME}_swarm_offline)
+  foreach(model newton_euler euler_lagrange)
+    add_rostest(test/ros/swarm_lockstep_offline.test ARGS model:=${model}
+      DEPENDENCIES ${PROJECT_NAME}_swarm ${PROJECT_NAME}_swarm_offline)
+  endforeach()
   foreach(scenario real_time nodelet crash push bad_parameters fleet)
     add_rostest(test/ros/swarm_${scenario}.test DEPENDENCIES ${PROJECT_NAME}_swarm ${PROJECT_NAME}_nodelets)
   endforeach()

@@ -7,7 +7,8 @@ the start of the period it flies (the state it answers). It then runs
 quadcopter_sim_swarm_offline on that bag with the node's own parameters
 (--param-namespace) and compares every message of every vehicle's odom, imu,
 rotor_speeds and odometry_sensor/odom, and every /tf message, byte for byte: the
-serialised message the node published against the one the offline tool wrote.
+serialised message the node published against the one the offline tool wrote (all but
+the header's seq, which roscpp's publisher numbers and a bag leaves 0).
 """
 import os
 import random
@@ -65,7 +66,10 @@ class SwarmOfflineTest(unittest.TestCase):
         names = ["v%d" % i for i in range(count)]
         recorders = {(n, s): RawRecorder("/%s/%s" % (n, s)) for n in names for s in STREAMS}
         tf = RawRecorder("/tf")
-        self.assertTrue(wait_until(lambda: all(r.all() for r in recorders.values()) and tf.all(), STARTUP_TIMEOUT),
+        # The vehicles' outputs are latched (the initial state arrives late too); /tf is
+        # not: it is compared from the first message after the subscription.
+        self.assertTrue(wait_until(lambda: all(r.all() for r in recorders.values())
+                                   and tf.subscriber.get_num_connections() > 0, STARTUP_TIMEOUT),
                         "no initial outputs")
         publishers = [rospy.Publisher("/%s/command/rotor_speeds" % n, RotorSpeeds, queue_size=100) for n in names]
         self.assertTrue(wait_until(lambda: all(p.get_num_connections() > 0 for p in publishers), STARTUP_TIMEOUT))
@@ -94,7 +98,7 @@ class SwarmOfflineTest(unittest.TestCase):
         self.assertTrue(wait_until(lambda: all(len(recorders[(n, s)].all()) == expected[s]
                                                for n in names for s in STREAMS), PERIOD_TIMEOUT),
                         {(n, s): len(r.all()) for (n, s), r in recorders.items()})
-        self.assertTrue(wait_until(lambda: len(tf.all()) == PERIODS + 1, PERIOD_TIMEOUT))
+        self.assertTrue(wait_until(lambda: len(tf.all()) >= PERIODS, PERIOD_TIMEOUT))
 
         tool = roslib.packages.find_node(PACKAGE, "quadcopter_sim_swarm_offline")
         self.assertTrue(tool, "quadcopter_sim_swarm_offline not found")
@@ -117,10 +121,14 @@ class SwarmOfflineTest(unittest.TestCase):
                 online = recorders[(n, s)].all()
                 self.assertEqual(len(offline.get(topic, [])), len(online), topic)
                 for k, (a, b) in enumerate(zip(online, offline[topic])):
-                    self.assertEqual(a, b, "%s #%d differs (stamp %s online, %s offline)"
+                    # Every byte after the header's seq, which roscpp's publisher sets
+                    # (the bag's messages keep 0, as the node's own recording does).
+                    self.assertEqual(a[4:], b[4:], "%s #%d differs (stamp %s online, %s offline)"
                                      % (topic, k, stamp_of(a), stamp_of(b)))
                     compared += 1
-        self.assertEqual(offline.get("/tf"), tf.all(), "/tf differs")
+        live_tf = tf.all()
+        self.assertEqual(len(offline.get("/tf", [])), PERIODS + 1)
+        self.assertEqual(offline["/tf"][-len(live_tf):], live_tf, "/tf differs")
         self.assertEqual(compared, count * (4 * (PERIODS + 1) + PERIODS))
         # It flew, each vehicle its own way: the comparison is not of vehicles at rest.
         last = [recorders[(n, "odom")].all()[-1] for n in names]
