@@ -22,7 +22,7 @@ namespace quadcopter_sim
 namespace ros_layer
 {
 void addCommonOptions(po::options_description* options, OfflineCommandLine* line, const std::string& default_ns,
-                      const std::string& commands_bag)
+                      const std::string& commands_bag, const std::string& ns)
 {
   options->add_options()("help,h", "show this help")(
       "config,c", po::value(&line->configs),
@@ -31,7 +31,7 @@ void addCommonOptions(po::options_description* options, OfflineCommandLine* line
       "read the parameters from this namespace of a running parameter server instead of YAML files")(
       "commands-bag,b", po::value(&line->command_bag), commands_bag.c_str())(
       "output,o", po::value(&line->output)->required(), "output bag")(
-      "namespace,n", po::value(&line->ns)->default_value(default_ns), "namespace of the topics")(
+      "namespace,n", po::value(&line->ns)->default_value(default_ns), ns.c_str())(
       "duration,d", po::value(&line->duration),
       "simulated time to run [s] (default: until the last command plus one odom period)")(
       "single-thread",

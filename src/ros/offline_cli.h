@@ -35,9 +35,10 @@ struct OfflineCommandLine
 
 /// Adds the options of both tools (config, param-namespace, output, namespace with
 /// the default `default_ns`, duration, origin, single-thread, writer, no-progress)
-/// to `options`, writing into `line`. `commands_bag` describes --commands-bag.
+/// to `options`, writing into `line`. `commands_bag` and `ns` describe --commands-bag
+/// and --namespace.
 void addCommonOptions(boost::program_options::options_description* options, OfflineCommandLine* line,
-                      const std::string& default_ns, const std::string& commands_bag);
+                      const std::string& default_ns, const std::string& commands_bag, const std::string& ns);
 
 /// After notify(): checks the options added above (throws boost::program_options::error).
 void checkCommonOptions(const boost::program_options::variables_map& vm, OfflineCommandLine* line);

@@ -22,7 +22,7 @@ int main(int argc, char** argv)
       "bag.\nOptions");
   OfflineCommandLine line;
   std::string command_topic, csv;
-  addCommonOptions(&options, &line, "quadcopter", "bag with the rotor commands");
+  addCommonOptions(&options, &line, "quadcopter", "bag with the rotor commands", "namespace of the topics");
   options.add_options()("command-topic,t",
                         po::value(&command_topic)->default_value("/quadcopter/command/rotor_speeds"),
                         "topic of the commands in the bag")(

@@ -29,7 +29,9 @@ int main(int argc, char** argv)
   addCommonOptions(&options, &line, "",
                    "bag with the vehicles' inputs: <namespace>/<name>/command/rotor_speeds "
                    "(quadcopter_sim/RotorSpeeds), or <namespace>/<name>/setpoint (geometry_msgs/PoseStamped) for "
-                   "a vehicle with an in-process controller");
+                   "a vehicle with an in-process controller",
+                   "namespace of the swarm (the swarm node's): the vehicles' topics are <namespace>/<name>/...; "
+                   "default: the root");
   po::variables_map vm;
   try
   {
