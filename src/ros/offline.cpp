@@ -400,6 +400,13 @@ SwarmInputs readSwarmInputsFromBag(const std::string& path, const SwarmConfig& c
   rosbag::Bag bag;
   openForReading(&bag, path);
   SwarmInputs result;
+  const auto endsWith = [](const std::string& text, const std::string& end)
+  { return text.size() >= end.size() && text.compare(text.size() - end.size(), end.size(), end) == 0; };
+  for (const rosbag::ConnectionInfo* c : rosbag::View(bag).getConnections())
+    if (sources.count(c->topic) == 0 && (endsWith(c->topic, "/command/rotor_speeds") || endsWith(c->topic, "/setpoint")) &&
+        std::find(result.unread_topics.begin(), result.unread_topics.end(), c->topic) == result.unread_topics.end())
+      result.unread_topics.push_back(c->topic);
+  std::sort(result.unread_topics.begin(), result.unread_topics.end());
   rosbag::View view(bag, rosbag::TopicQuery(topics));
   for (const rosbag::MessageInstance& m : view)
   {

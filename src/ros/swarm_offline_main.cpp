@@ -71,6 +71,16 @@ int main(int argc, char** argv)
       std::cerr << kName << ": no inputs in " << line.command_bag << " for any vehicle (topics "
                 << swarmVehicleNamespace(line.ns, config.vehicles.front().name) << "/command/rotor_speeds or /setpoint, ...)"
                 << std::endl;
+    if (!inputs.unread_topics.empty())
+    {
+      std::cerr << kName << ": not reading " << inputs.unread_topics.size()
+                << " input topics of the bag that no vehicle of the swarm takes (see --namespace; a vehicle with an "
+                   "in-process controller reads <name>/setpoint only):";
+      constexpr std::size_t kShown = 5;
+      for (std::size_t i = 0; i < inputs.unread_topics.size() && i < kShown; ++i)
+        std::cerr << " " << inputs.unread_topics[i];
+      std::cerr << (inputs.unread_topics.size() > kShown ? " ..." : "") << std::endl;
+    }
     if (inputs.rejected_setpoints > 0)
       std::cerr << kName << ": " << inputs.rejected_setpoints << " setpoints rejected, the first: "
                 << inputs.first_rejection << std::endl;

@@ -309,6 +309,7 @@ TEST(SwarmOffline, InProcessControllersFlyToTheSetpointsOfTheBag)
   EXPECT_EQ(inputs.setpoints, 4u);
   EXPECT_EQ(inputs.commands, 0u);
   EXPECT_EQ(inputs.rejected_setpoints, 4u);
+  EXPECT_EQ(inputs.unread_topics, std::vector<std::string>({ "/v0/command/rotor_speeds" }));
   EXPECT_NE(inputs.first_rejection.find("/setpoint at 0.5"), std::string::npos) << inputs.first_rejection;
   EXPECT_NE(inputs.first_rejection.find("\"world\""), std::string::npos) << inputs.first_rejection;
   OfflineOptions options;
@@ -412,6 +413,7 @@ TEST(SwarmOffline, ReadsTheSwarmNodesTopicsAndRefusesOtherTypes)
     bag.write("/v0/command/rotor_speeds", ros::Time(1, 0), rotorMessage(ros::Time(0, 0), Eigen::Vector4d(9, 9, 9, 9)));
   }
   const SwarmInputs inputs = readSwarmInputsFromBag(path, config, "fleet");
+  EXPECT_EQ(inputs.unread_topics, std::vector<std::string>({ "/v0/command/rotor_speeds" }));  // not in "fleet"
   ASSERT_EQ(inputs.inputs.size(), 2u);
   EXPECT_EQ(inputs.inputs[0].vehicle, 0u);
   EXPECT_EQ(inputs.inputs[0].stamp, ros::Time(1, 0));

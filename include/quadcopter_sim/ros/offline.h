@@ -141,6 +141,10 @@ struct SwarmInputs
   /// orientation, a frame other than the world frame); not in `inputs`.
   std::uint64_t rejected_setpoints = 0;
   std::string first_rejection;  ///< what was wrong with the first one, naming the topic
+  /// Topics of the bag that look like inputs (ending in /command/rotor_speeds or
+  /// /setpoint) but that no vehicle reads: another namespace, a vehicle the swarm does
+  /// not have, a rotor-command topic of a vehicle with an in-process controller.
+  std::vector<std::string> unread_topics;
 };
 
 /// The namespace of the topics of vehicle `name` of a swarm in namespace `ns` ("" or
