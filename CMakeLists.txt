@@ -326,11 +326,12 @@ if(CATKIN_ENABLE_TESTING)
     add_rostest(test/ros/levels_${scenario}.test DEPENDENCIES ${PROJECT_NAME}_node ${PROJECT_NAME}_controller)
   endforeach()
   # The swarm node: 20 vehicles in lockstep against a single node, real time, contacts,
-  # bad per-vehicle parameters.
+  # bad per-vehicle parameters, the command levels and per-vehicle wind, a mixed swarm
+  # (external and in-process controllers) in lockstep.
   foreach(model newton_euler euler_lagrange)
     add_rostest(test/ros/swarm_lockstep.test ARGS model:=${model} DEPENDENCIES ${PROJECT_NAME}_node ${PROJECT_NAME}_swarm)
   endforeach()
-  foreach(scenario real_time nodelet crash push bad_parameters fleet)
+  foreach(scenario real_time nodelet crash push bad_parameters fleet levels mixed_lockstep)
     add_rostest(test/ros/swarm_${scenario}.test DEPENDENCIES ${PROJECT_NAME}_swarm ${PROJECT_NAME}_nodelets)
   endforeach()
   # The nodelet build flies the same take-off.

@@ -26,15 +26,21 @@ overrides: {}
 #  uav2: {mass: 0.6, initial_rpy: [0.0, 0.0, 1.57]}
 #  uav3: {controller: {enabled: false}}   # flown by rotor-speed commands from outside
 
-# In-process reference controllers (the core's Controller, as quadcopter_sim_controller
-# uses): one per vehicle, reading /<name>/setpoint (geometry_msgs/PoseStamped in the
-# world frame). A vehicle stands on the ground (its initial rotor speeds) until its
-# first setpoint. The gains are the keys of config/controller.yaml under controller/
-# (the vehicle parameters are the vehicle's own; vehicle_parameters is not used).
+# In-process controllers (the core's FlightController, as quadcopter_sim_controller
+# runs it): one per vehicle, from its true state, reading the controller node's
+# topics under /<name>/: setpoint (geometry_msgs/PoseStamped, world frame), cmd_vel,
+# cmd_vel_stamped, attitude_target, cmd_rotor_speeds; services /<name>/controller/arm
+# and /<name>/controller/disarm. A vehicle stands on the ground (its initial rotor
+# speeds) until its controller is armed (by the first input, arm_on_first_setpoint).
+# Every key of config/controller.yaml is read under controller/ (gains, limits,
+# timeouts/*, landing/*, arm_on_first_setpoint, cmd_vel_frame), per vehicle
+# overridable (overrides/<name>/controller/...); the vehicle parameters are the
+# vehicle's own (vehicle_parameters is not used).
 controller:
   enabled: true       # optional; default false. With false, /<name>/command/rotor_speeds flies it
   rate: 100.0         # control steps per simulated second [Hz], a whole divisor of physics_rate;
                       # optional; default odom_rate (an external controller answers each odom)
+# In lockstep, the vehicles without a controller pace the periods (at least one is needed).
 
 # Vehicle-vehicle contacts: each vehicle a sphere of radius `radius` about its centre
 # of mass; two touch when their centres are closer than 2 radius. Only between vehicles

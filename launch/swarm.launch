@@ -1,15 +1,17 @@
 <?xml version="1.0"?>
 <!-- N quadcopters in one process (quadcopter_sim_swarm): vehicles uav0..uavN-1 on a
      grid, each with the single node's topics and services under /uavI/ (odom, imu,
-     rotor_speeds, command/rotor_speeds, sim/reset, sim/set_state; setpoint for its
-     in-process controller), frames uavI/base_link, one /tf message per tf period for
-     every vehicle, one MarkerArray (/swarm/markers) for every airframe. The vehicles
-     stand on the ground until their first setpoint. Keys: config/swarm.yaml. -->
+     rotor_speeds, wind, external_wrench, sim/reset, sim/set_state; command/rotor_speeds
+     without an in-process controller; with one, the controller node's setpoint, cmd_vel,
+     cmd_vel_stamped, attitude_target, cmd_rotor_speeds and controller/arm|disarm),
+     frames uavI/base_link, one /tf message per tf period for every vehicle, one
+     MarkerArray (/swarm/markers) for every airframe. The vehicles stand on the ground
+     until their controller is armed (the first input). Keys: config/swarm.yaml. -->
 <launch>
   <arg name="count" default="4" doc="number of vehicles on the grid; empty when the config lists the vehicles by name"/>
   <arg name="spacing" default="2.0" doc="distance between neighbours on the grid [m]"/>
   <arg name="columns" default="0" doc="vehicles per row; 0 = a square grid"/>
-  <arg name="controllers" default="true" doc="every vehicle flies with its in-process controller (/uavI/setpoint); false: rotor-speed commands from outside"/>
+  <arg name="controllers" default="true" doc="every vehicle flies with its in-process controller (/uavI/setpoint, cmd_vel, attitude_target, ...); false: rotor-speed commands from outside"/>
   <arg name="contacts" default="false" doc="detect vehicle-vehicle contacts"/>
   <arg name="contact_response" default="none" doc="none (count only), crash or push"/>
   <arg name="config" default="" doc="YAML file overriding config/default.yaml and config/swarm.yaml (e.g. vehicles, overrides)"/>
@@ -20,7 +22,7 @@
   <!-- Time (docs/time.md), as sim.launch. -->
   <arg name="publish_clock" default="false" doc="the swarm is the time source: publishes /clock, sets /use_sim_time"/>
   <arg name="real_time_factor" default="" doc="1 = real time; empty = as in the config"/>
-  <arg name="lockstep" default="false" doc="advance one lockstep_period when every vehicle without a controller has its command"/>
+  <arg name="lockstep" default="false" doc="advance one lockstep_period when every vehicle without a controller has its command (at least one needs controllers:=false or an override)"/>
   <arg name="start_paused" default="false" doc="start paused (services ~pause, ~unpause)"/>
   <arg name="clock_source" value="$(eval publish_clock or lockstep)"/>
 

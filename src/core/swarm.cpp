@@ -14,7 +14,7 @@ const char* toString(SetpointStatus status)
     case SetpointStatus::kAccepted:
       return "accepted";
     case SetpointStatus::kRejected:
-      return "rejected: a non-finite position or yaw, or no such vehicle";
+      return "rejected: a non-finite position or yaw, no such vehicle, or refused by the controller (disarmed)";
     case SetpointStatus::kCrashed:
       return "rejected: the vehicle has crashed into another one; reset it first";
     case SetpointStatus::kNoController:
@@ -49,12 +49,15 @@ SwarmCoupling::SwarmCoupling(const std::vector<SwarmVehicleSetup>& setups, const
     Member m;
     m.name = v.name;
     m.period = v.controller_period_steps;
+    m.vehicle = v.vehicle.params;
+    m.gains = v.gains;
+    m.flight = v.flight;
     if (v.controller_enabled)
     {
       try
       {
         // The controller believes in the vehicle's own parameters.
-        m.controller = std::make_shared<const Controller>(v.vehicle.params, v.gains);
+        m.controller = std::make_unique<FlightController>(v.vehicle.params, v.gains, v.flight);
       }
       catch (const std::invalid_argument& error)
       {
@@ -76,32 +79,139 @@ std::size_t SwarmCoupling::find(const std::string& name) const
   return members_.size();
 }
 
+template <class Input>
+InputResult SwarmCoupling::forward(std::size_t i, CommandLevel level, Input&& input)
+{
+  if (i >= members_.size())
+    return { InputStatus::kRejected, "rejected: no such vehicle" };
+  Member& m = members_[i];
+  if (!m.controller)
+  {
+    ++without_controller_;
+    return { InputStatus::kRejected, "rejected: the vehicle has no in-process controller" };
+  }
+  if (m.crashed)
+    return m.controller->reject(level, "the vehicle has crashed into another one; reset it first");
+  InputResult result = input(*m.controller);
+  if (!m.started && m.controller->armed())
+  {
+    // Armed for the first time (since the start or the reset): the controller runs
+    // from the next step on, every period.
+    m.started = true;
+    m.phase = 0;
+  }
+  return result;
+}
+
 SetpointStatus SwarmCoupling::setSetpoint(std::size_t i, const Setpoint& setpoint)
 {
   if (i >= members_.size() || !setpoint.position.allFinite() || !std::isfinite(setpoint.yaw))
     return SetpointStatus::kRejected;
-  Member& m = members_[i];
-  if (!m.controller)
+  const InputResult result = setPosition(i, setpoint);
+  if (result.applied())
+    return SetpointStatus::kAccepted;
+  if (!members_[i].controller)
     return SetpointStatus::kNoController;
-  if (m.crashed)
+  if (members_[i].crashed)
     return SetpointStatus::kCrashed;
-  if (!m.has_setpoint)
-    m.phase = 0;  // the controller runs at the next step
-  m.setpoint = setpoint;
-  m.has_setpoint = true;
-  return SetpointStatus::kAccepted;
+  return SetpointStatus::kRejected;
+}
+
+InputResult SwarmCoupling::setPosition(std::size_t i, const Setpoint& setpoint)
+{
+  return forward(i, CommandLevel::kPosition, [&](FlightController& c) { return c.setPosition(time_, setpoint); });
+}
+
+InputResult SwarmCoupling::setVelocity(std::size_t i, const VelocityCommand& command)
+{
+  return forward(i, CommandLevel::kVelocity, [&](FlightController& c) { return c.setVelocity(time_, command); });
+}
+
+InputResult SwarmCoupling::setAttitude(std::size_t i, const AttitudeSetpoint& target)
+{
+  return forward(i, CommandLevel::kAttitude, [&](FlightController& c) { return c.setAttitude(time_, target); });
+}
+
+InputResult SwarmCoupling::setBodyRates(std::size_t i, const RateSetpoint& target)
+{
+  return forward(i, CommandLevel::kBodyRates, [&](FlightController& c) { return c.setBodyRates(time_, target); });
+}
+
+InputResult SwarmCoupling::setRotorSpeeds(std::size_t i, const Eigen::Vector4d& rotor_speeds)
+{
+  return forward(i, CommandLevel::kRotorSpeeds,
+                 [&](FlightController& c) { return c.setRotorSpeeds(time_, rotor_speeds); });
+}
+
+InputResult SwarmCoupling::reject(std::size_t i, CommandLevel level, const std::string& reason)
+{
+  return forward(i, level, [&](FlightController& c) { return c.reject(level, reason); });
+}
+
+InputResult SwarmCoupling::arm(std::size_t i)
+{
+  return forward(i, CommandLevel::kNone, [&](FlightController& c) { return c.arm(time_); });
+}
+
+InputResult SwarmCoupling::disarm(std::size_t i)
+{
+  return forward(i, CommandLevel::kNone, [&](FlightController& c) { return c.disarm(time_); });
+}
+
+std::vector<std::string> SwarmCoupling::takeEvents(std::size_t i)
+{
+  if (i >= members_.size() || !members_[i].controller)
+    return {};
+  return members_[i].controller->takeEvents();
+}
+
+SwarmControllerCounters SwarmCoupling::controllerCounters() const
+{
+  SwarmControllerCounters sum;
+  sum.without_controller = without_controller_;
+  for (const Member& m : members_)
+  {
+    if (!m.controller)
+      continue;
+    ++sum.controllers;
+    sum.armed += m.controller->armed() ? 1 : 0;
+    for (int l = 0; l < kCommandLevelCount; ++l)
+    {
+      const InputCounters& now = m.controller->counters(static_cast<CommandLevel>(l));
+      const InputCounters& before = m.retired[static_cast<std::size_t>(l)];
+      sum.accepted[static_cast<std::size_t>(l)] += now.accepted + before.accepted;
+      sum.clamped[static_cast<std::size_t>(l)] += now.clamped + before.clamped;
+      sum.rejected[static_cast<std::size_t>(l)] += now.rejected + before.rejected;
+    }
+  }
+  return sum;
 }
 
 void SwarmCoupling::onReset(std::size_t i)
 {
   Member& m = members_[i];
-  m.has_setpoint = false;
   m.crashed = false;
+  m.started = false;
   m.phase = 0;
+  if (!m.controller)
+    return;
+  // A fresh controller: disarmed, no setpoint, armed again by the next input (with
+  // arm_on_first_setpoint), so the vehicle stands until it gets one. Its counts are kept.
+  for (int l = 0; l < kCommandLevelCount; ++l)
+  {
+    const InputCounters& now = m.controller->counters(static_cast<CommandLevel>(l));
+    InputCounters& before = m.retired[static_cast<std::size_t>(l)];
+    before.accepted += now.accepted;
+    before.clamped += now.clamped;
+    before.rejected += now.rejected;
+  }
+  m.controller = std::make_unique<FlightController>(m.vehicle, m.gains, m.flight);
 }
 
 void SwarmCoupling::beforeStep(std::vector<Vehicle>& vehicles)
 {
+  if (!vehicles.empty())
+    time_ = vehicles.front().time();
   for (std::size_t i = 0; i < members_.size(); ++i)
   {
     Member& m = members_[i];
@@ -111,10 +221,17 @@ void SwarmCoupling::beforeStep(std::vector<Vehicle>& vehicles)
         vehicles[i].setCommand(Eigen::Vector4d::Zero());
       continue;
     }
-    if (!m.controller || !m.has_setpoint)
+    if (!m.controller || !m.started)
       continue;
     if (m.phase == 0)
-      vehicles[i].setCommand(m.controller->compute(vehicles[i].state(), m.setpoint).rotor_speeds);
+    {
+      // From the true state, at the vehicle's simulated time. Disarmed (on request, or
+      // landed) the output is zero rotor speeds; never armed, the vehicle keeps its
+      // initial command (FlightOutput::active false).
+      const FlightOutput output = m.controller->update(vehicles[i].time(), vehicles[i].state());
+      if (output.active)
+        vehicles[i].setCommand(output.rotor_speeds);
+    }
     if (++m.phase == m.period)
       m.phase = 0;
   }
@@ -126,13 +243,16 @@ void SwarmCoupling::crash(std::size_t i, Vehicle& vehicle)
   if (m.crashed)
     return;
   m.crashed = true;
-  m.has_setpoint = false;
+  if (m.controller)
+    m.controller->disarm(time_);
   vehicle.setCommand(Eigen::Vector4d::Zero());  // the rotors stop (with motor lag they spin down); it falls
   ++crash_count_;
 }
 
 void SwarmCoupling::afterStep(std::vector<Vehicle>& vehicles)
 {
+  if (!vehicles.empty())
+    time_ = vehicles.front().time();
   if (!finder_)
     return;
   for (std::size_t i = 0; i < members_.size(); ++i)
@@ -171,24 +291,16 @@ void SwarmCoupling::afterStep(std::vector<Vehicle>& vehicles)
         Vehicle& b = vehicles[pair.second];
         ContactBody body_a { a.config().params.mass, a.state().position, a.state().velocity };
         ContactBody body_b { b.config().params.mass, b.state().position, b.state().velocity };
-        if (elasticPush(2.0 * contact_options_.radius, &body_a, &body_b))
-          ++push_count_;
-        for (const auto& moved : { std::make_pair(&a, &body_a), std::make_pair(&b, &body_b) })
-        {
-          Vehicle& v = *moved.first;
-          const State& s = v.state();
-          StateRequest request;
-          request.position = moved.second->position;
-          request.orientation = s.orientation;
-          request.body_velocity = s.orientation.conjugate() * moved.second->velocity;
-          request.body_rates = s.body_rates;
-          request.rotor_speeds = s.rotor_speeds;
-          const Eigen::Vector4d command = v.command();
-          // Refused only beyond the vehicle's limits or below the ground: then the
-          // vehicle keeps its state (the push is lost, the contact still counted).
-          if (v.setState(request).applied())
-            v.setCommand(command);  // set_state sets the command to the rotor speeds; keep the one in use
-        }
+        if (!elasticPush(2.0 * contact_options_.radius, &body_a, &body_b))
+          continue;  // not approaching: nothing to exchange
+        ++push_count_;
+        // Only the velocities change (Vehicle::setVelocity: no input counted, the
+        // command and the watchdog kept). The overlap that elasticPush() would remove
+        // is left: the pair now separates at its own speed (it is not a new contact).
+        // Refused only beyond the vehicle's velocity limit: then that vehicle keeps
+        // its velocity (the push is lost for it, the contact still counted).
+        a.setVelocity(body_a.velocity);
+        b.setVelocity(body_b.velocity);
       }
       break;
   }

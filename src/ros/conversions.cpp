@@ -1,13 +1,24 @@
 #include "quadcopter_sim/ros/conversions.h"
 
 #include <cmath>
+#include <sstream>
 
 #include <tf2_eigen/tf2_eigen.h>
+
+#include "quadcopter_sim/rotation.h"
 
 namespace quadcopter_sim
 {
 namespace ros_layer
 {
+namespace
+{
+bool finite(const geometry_msgs::Point& p)
+{
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+}
+}  // namespace
+
 nav_msgs::Odometry toOdometry(const State& state, const ros::Time& stamp, const std::string& frame,
                               const std::string& child_frame)
 {
@@ -116,6 +127,104 @@ ros::Time stampAt(const ros::Time& offset, double seconds)
   ros::Time result = offset;
   result += ros::Duration(static_cast<int32_t>(secs), static_cast<int32_t>(nanoseconds));
   return result;
+}
+
+bool stateFromOdometry(const nav_msgs::Odometry& odometry, State* state)
+{
+  const geometry_msgs::Pose& pose = odometry.pose.pose;
+  const geometry_msgs::Twist& twist = odometry.twist.twist;
+  Eigen::Quaterniond q(pose.orientation.w, pose.orientation.x, pose.orientation.y, pose.orientation.z);
+  const Eigen::Vector3d v_body(twist.linear.x, twist.linear.y, twist.linear.z);
+  const Eigen::Vector3d nu(twist.angular.x, twist.angular.y, twist.angular.z);
+  if (!finite(pose.position) || !q.coeffs().allFinite() || !v_body.allFinite() || !nu.allFinite() ||
+      std::abs(q.norm() - 1.0) > 1e-3)
+    return false;
+  q.normalize();
+  State s;
+  s.position = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
+  s.orientation = q;
+  s.velocity = q * v_body;  // the twist is in the body (child) frame: xi_dot = R V_B
+  s.body_rates = nu;
+  *state = s;
+  return true;
+}
+
+bool setpointFromPose(const geometry_msgs::Pose& pose, Setpoint* setpoint)
+{
+  Eigen::Quaterniond q(pose.orientation.w, pose.orientation.x, pose.orientation.y, pose.orientation.z);
+  if (!finite(pose.position) || !q.coeffs().allFinite() || q.norm() < 1e-6)
+    return false;
+  q.normalize();
+  setpoint->position = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
+  setpoint->yaw = eulerFromQuaternion(q).z();
+  return true;
+}
+
+bool targetFromAttitudeMessage(const quadcopter_sim::AttitudeTarget& message, double max_thrust, bool* rates_only,
+                               AttitudeSetpoint* attitude, RateSetpoint* rates, std::string* reason)
+{
+  using Msg = quadcopter_sim::AttitudeTarget;
+  const Eigen::Quaterniond q(message.orientation.w, message.orientation.x, message.orientation.y,
+                             message.orientation.z);
+  const Eigen::Vector3d body_rate(message.body_rate.x, message.body_rate.y, message.body_rate.z);
+  const bool ignore_attitude = (message.type_mask & Msg::IGNORE_ATTITUDE) != 0;
+  if ((message.type_mask & Msg::IGNORE_THRUST) != 0)
+  {
+    *reason = "IGNORE_THRUST is not supported: the collective thrust is required";
+    return false;
+  }
+  if (message.thrust_mode != Msg::THRUST_NORMALISED && message.thrust_mode != Msg::THRUST_ABSOLUTE)
+  {
+    *reason = "unknown thrust_mode " + std::to_string(message.thrust_mode) +
+              " (THRUST_NORMALISED = 0, THRUST_ABSOLUTE = 1)";
+    return false;
+  }
+  if (!body_rate.allFinite() || !std::isfinite(message.thrust) || (!ignore_attitude && !q.coeffs().allFinite()))
+  {
+    *reason = "non-finite orientation, body rate or thrust";
+    return false;
+  }
+  // Rate axes that the mask ignores are zero: no feedforward, or a zero rate.
+  Eigen::Vector3d rates_used = body_rate;
+  if ((message.type_mask & Msg::IGNORE_ROLL_RATE) != 0)
+    rates_used.x() = 0.0;
+  if ((message.type_mask & Msg::IGNORE_PITCH_RATE) != 0)
+    rates_used.y() = 0.0;
+  if ((message.type_mask & Msg::IGNORE_YAW_RATE) != 0)
+    rates_used.z() = 0.0;
+  const double thrust =
+      message.thrust_mode == Msg::THRUST_NORMALISED ? static_cast<double>(message.thrust) * max_thrust : message.thrust;
+  if (message.thrust_mode == Msg::THRUST_NORMALISED && !(message.thrust >= 0.0f && message.thrust <= 1.0f))
+  {
+    std::ostringstream text;
+    text << "normalised thrust " << message.thrust << " out of range [0, 1]";
+    *reason = text.str();
+    return false;
+  }
+  *rates_only = ignore_attitude;
+  if (ignore_attitude)
+  {
+    rates->body_rates = rates_used;
+    rates->thrust = thrust;
+  }
+  else
+  {
+    attitude->orientation = q;
+    attitude->body_rates = rates_used;
+    attitude->thrust = thrust;
+  }
+  return true;
+}
+
+bool velocityFromTwist(const geometry_msgs::Twist& twist, VelocityFrame frame, VelocityCommand* command)
+{
+  const Eigen::Vector3d v(twist.linear.x, twist.linear.y, twist.linear.z);
+  if (!v.allFinite() || !std::isfinite(twist.angular.z))
+    return false;
+  command->velocity = v;
+  command->yaw_rate = twist.angular.z;
+  command->frame = frame;
+  return true;
 }
 
 }  // namespace ros_layer

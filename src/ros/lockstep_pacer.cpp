@@ -2,19 +2,31 @@
 
 #include <algorithm>
 #include <chrono>
+#include <stdexcept>
+#include <string>
 
 namespace quadcopter_sim
 {
 namespace ros_layer
 {
 LockstepPacer::LockstepPacer(std::uint64_t period_steps, std::size_t vehicles)
-  : period_steps_(std::max<std::uint64_t>(1, period_steps)), next_period_(vehicles, 0)
+  : period_steps_(std::max<std::uint64_t>(1, period_steps)), next_period_(vehicles, 0), needs_command_(vehicles, true)
 {
+}
+
+void LockstepPacer::setNeedsCommand(const std::vector<bool>& needs_command)
+{
+  if (needs_command.size() != next_period_.size())
+    throw std::invalid_argument("lockstep: one needs-a-command entry per vehicle (got " +
+                                std::to_string(needs_command.size()) + " for " +
+                                std::to_string(next_period_.size()) + " vehicles)");
+  needs_command_ = needs_command;
 }
 
 std::uint64_t LockstepPacer::stamp(const EngineInput& input, std::uint64_t open)
 {
-  if (input.kind != EngineInput::Kind::kCommand || !input.period || input.vehicle >= next_period_.size())
+  if (input.kind != EngineInput::Kind::kCommand || !input.period || input.vehicle >= next_period_.size() ||
+      !needs_command_[input.vehicle])
     return open;
   // `open` is the start of the period that runs next (the physics thread commits
   // whole periods).
@@ -25,8 +37,8 @@ std::uint64_t LockstepPacer::stamp(const EngineInput& input, std::uint64_t open)
 
 bool LockstepPacer::ready(std::uint64_t period) const
 {
-  for (std::uint64_t next : next_period_)
-    if (next <= period)
+  for (std::size_t i = 0; i < next_period_.size(); ++i)
+    if (needs_command_[i] && next_period_[i] <= period)
       return false;
   return true;
 }

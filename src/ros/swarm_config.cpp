@@ -211,7 +211,11 @@ std::vector<ConfigProblem> loadVehicle(const XmlRpcValue& tree, const std::strin
       without(*controller, swarmControllerKeys()), withSlash(ns) + "controller", tree, ns, &controller_config);
   problems.insert(problems.end(), controller_problems.begin(), controller_problems.end());
   if (controller_problems.empty())
+  {
     vehicle->gains = controller_config.gains;
+    vehicle->flight = controller_config.flight;
+    vehicle->cmd_vel_frame = controller_config.cmd_vel_frame;
+  }
   return problems;
 }
 
@@ -398,17 +402,17 @@ std::vector<ConfigProblem> loadSwarmConfig(const XmlRpcValue& tree, const std::s
   if (problems.empty() && c.vehicles.empty())
     read.problem("select", "selects none of the " + std::to_string(names.size()) + " vehicles");
 
-  // Lockstep advances a period when every vehicle has its rotor command: a vehicle
-  // flown by its in-process controller has none to wait for.
-  if (problems.empty() && !c.vehicles.empty() && c.vehicles.front().simulator.lockstep)
-    for (const SwarmVehicleConfig& v : c.vehicles)
-      if (v.controller_enabled)
-      {
-        read.problem("lockstep", "vehicle " + v.name +
-                                     " has an in-process controller; in lockstep every vehicle is flown by rotor "
-                                     "commands from outside (set controller/enabled false)");
-        break;
-      }
+  // Lockstep advances a period when every vehicle flown by rotor commands from
+  // outside has its command; a vehicle flown by its in-process controller has its
+  // command source inside. With no vehicle commanded from outside nothing would pace
+  // the run (docs/time.md, "Lockstep").
+  if (problems.empty() && !c.vehicles.empty() && c.vehicles.front().simulator.lockstep &&
+      std::all_of(c.vehicles.begin(), c.vehicles.end(),
+                  [](const SwarmVehicleConfig& v) { return v.controller_enabled; }))
+    read.problem("lockstep", "every vehicle of this process has an in-process controller, so no command paces "
+                             "the periods: fly at least one vehicle by rotor commands from outside "
+                             "(overrides/<name>/controller/enabled: false), or use real_time_factor or the "
+                             "offline tool");
 
   // The simulator's and the controller's loaders both read the vehicle keys: one
   // report per bad value.
@@ -463,6 +467,7 @@ SwarmVehicleSetup toSwarmVehicleSetup(const SwarmVehicleConfig& vehicle)
   setup.vehicle = vehicleConfig(vehicle.simulator, vehicle.simulator.lockstep);
   setup.controller_enabled = vehicle.controller_enabled;
   setup.gains = vehicle.gains;
+  setup.flight = vehicle.flight;
   setup.controller_period_steps = vehicle.controller_period_steps;
   return setup;
 }

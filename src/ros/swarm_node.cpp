@@ -6,7 +6,6 @@
 #include <boost/make_shared.hpp>
 #include <std_msgs/UInt64.h>
 
-#include "quadcopter_sim/ros/controller_node.h"
 #include "quadcopter_sim/ros/conversions.h"
 #include "quadcopter_sim/ros/external_clock_pacer.h"
 #include "quadcopter_sim/ros/lockstep_pacer.h"
@@ -100,6 +99,17 @@ SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_n
                                               timing_.lossless_real_time_factor, timing_.publish_clock);
   else
     pacer_ = std::make_unique<ExternalClockPacer>(nh_, engine_.get());
+  // Lockstep: the vehicles flown by their in-process controllers have their command
+  // source inside; the others pace the periods (the loader refuses a swarm without any).
+  for (const SwarmVehicleConfig& v : config_.vehicles)
+    has_controller_.push_back(v.controller_enabled);
+  if (auto* lockstep = dynamic_cast<LockstepPacer*>(pacer_.get()))
+  {
+    std::vector<bool> needs_command;
+    for (const bool controlled : has_controller_)
+      needs_command.push_back(!controlled);
+    lockstep->setNeedsCommand(needs_command);
+  }
   engine_->setPacer(pacer_.get());
   if (timing_.start_paused)
     engine_->post([](Engine& e) { e.pauseNow(true); }, false);
@@ -110,14 +120,38 @@ SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_n
     ros::NodeHandle& vnh = handles[i];
     ros::NodeHandle sim_nh(vnh, "sim");
     VehicleIo& io = io_[i];
-    // A vehicle flown by its in-process controller takes setpoints; the others rotor commands.
+    // A vehicle flown by its in-process controller takes the controller node's
+    // inputs (every command level) and its arming services; the others rotor commands.
     if (config_.vehicles[i].controller_enabled)
+    {
+      ros::NodeHandle controller_nh(vnh, "controller");
       io.setpoint_sub = vnh.subscribe<geometry_msgs::PoseStamped>(
           "setpoint", 10, [this, i](const geometry_msgs::PoseStamped::ConstPtr& m) { onSetpoint(i, m); });
+      io.cmd_vel_sub = vnh.subscribe<geometry_msgs::Twist>(
+          "cmd_vel", 10, [this, i](const geometry_msgs::Twist::ConstPtr& m) { onCmdVel(i, m); });
+      io.cmd_vel_stamped_sub = vnh.subscribe<geometry_msgs::TwistStamped>(
+          "cmd_vel_stamped", 10, [this, i](const geometry_msgs::TwistStamped::ConstPtr& m) { onCmdVelStamped(i, m); });
+      io.attitude_sub = vnh.subscribe<quadcopter_sim::AttitudeTarget>(
+          "attitude_target", 10, [this, i](const quadcopter_sim::AttitudeTarget::ConstPtr& m) { onAttitudeTarget(i, m); },
+          ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+      io.rotor_speeds_sub = vnh.subscribe<RotorSpeeds>(
+          "cmd_rotor_speeds", 10, [this, i](const RotorSpeeds::ConstPtr& m) { onControllerRotorSpeeds(i, m); },
+          ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+      io.arm_srv = controller_nh.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
+          "arm", [this, i](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& r) { return onArm(i, true, r); });
+      io.disarm_srv = controller_nh.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
+          "disarm",
+          [this, i](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& r) { return onArm(i, false, r); });
+    }
     else
       io.command_sub = vnh.subscribe<RotorSpeeds>(
           "command/rotor_speeds", 100, [this, i](const RotorSpeeds::ConstPtr& m) { onCommand(i, m); },
           ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+    // Disturbances of this vehicle only (the single node's topics).
+    io.wind_sub = vnh.subscribe<geometry_msgs::Vector3Stamped>(
+        "wind", 10, [this, i](const geometry_msgs::Vector3Stamped::ConstPtr& m) { onWind(i, m); });
+    io.wrench_sub = vnh.subscribe<geometry_msgs::WrenchStamped>(
+        "external_wrench", 10, [this, i](const geometry_msgs::WrenchStamped::ConstPtr& m) { onWrench(i, m); });
     io.reset_srv = sim_nh.advertiseService<std_srvs::Empty::Request, std_srvs::Empty::Response>(
         "reset", [this, i](std_srvs::Empty::Request&, std_srvs::Empty::Response&) { return onVehicleReset(i); });
     io.set_state_srv = sim_nh.advertiseService<SetState::Request, SetState::Response>(
@@ -177,6 +211,11 @@ void SwarmNode::stop()
 void SwarmNode::beforeStep(std::vector<Vehicle>& vehicles)
 {
   coupling_.beforeStep(vehicles);
+  // The controllers' state changes of this step (timeouts -> hold -> land, landed).
+  for (std::size_t i = 0; i < coupling_.size(); ++i)
+    if (has_controller_[i])
+      for (const std::string& event : coupling_.takeEvents(i))
+        engine_->log(i).info("controller: %s", event.c_str());
 }
 
 void SwarmNode::afterStep(std::vector<Vehicle>& vehicles)
@@ -199,28 +238,166 @@ void SwarmNode::onCommand(std::size_t vehicle, const RotorSpeeds::ConstPtr& mess
   engine_->submitCommand(vehicle, fromRotorSpeeds(*message));
 }
 
+void SwarmNode::onWind(std::size_t vehicle, const geometry_msgs::Vector3Stamped::ConstPtr& message)
+{
+  const Eigen::Vector3d wind(message->vector.x, message->vector.y, message->vector.z);
+  const std::string frame = message->header.frame_id;
+  engine_->post(
+      [vehicle, wind, frame](Engine& engine)
+      {
+        // Checked and counted by the Vehicle (rejected disturbances).
+        const InputResult r = engine.vehicle(vehicle).setWind(wind, frame);
+        if (!r.applied() && engine.log(vehicle).allow(NamedLog::kRejectedDisturbance, 1.0))
+          engine.log(vehicle).warn("wind message %s", r.reason.c_str());
+      },
+      false, vehicle);
+}
+
+void SwarmNode::onWrench(std::size_t vehicle, const geometry_msgs::WrenchStamped::ConstPtr& message)
+{
+  const auto& f = message->wrench.force;
+  const auto& t = message->wrench.torque;
+  const Eigen::Vector3d force(f.x, f.y, f.z), torque(t.x, t.y, t.z);
+  const std::string frame = message->header.frame_id;
+  engine_->post(
+      [vehicle, force, torque, frame](Engine& engine)
+      {
+        const InputResult r = engine.vehicle(vehicle).applyWrench(force, torque, frame);
+        if (!r.applied() && engine.log(vehicle).allow(NamedLog::kRejectedDisturbance, 1.0))
+          engine.log(vehicle).warn("external wrench %s", r.reason.c_str());
+      },
+      false, vehicle);
+}
+
+void SwarmNode::report(std::size_t vehicle, const char* topic, const InputResult& result)
+{
+  const NamedLog& log = engine_->log(vehicle);
+  if (result.status != InputStatus::kAccepted && log.allow(NamedLog::kRejectedCommand, 1.0))
+    log.warn("controller: %s a message on %s: %s", toString(result.status), topic, result.reason.c_str());
+  for (const std::string& event : coupling_.takeEvents(vehicle))
+    log.info("controller: %s", event.c_str());
+}
+
+void SwarmNode::controllerInput(std::size_t vehicle, const char* topic,
+                                std::function<InputResult(SwarmCoupling&)> input)
+{
+  // Taken on the physics thread, at the step the pacer stamps (the simulated time of
+  // the controller's input is the vehicle's at that step).
+  engine_->post([this, vehicle, topic, input = std::move(input)](Engine&) { report(vehicle, topic, input(coupling_)); },
+                false, vehicle);
+}
+
+std::string SwarmNode::worldFrameProblem(std::size_t vehicle, const std::string& frame) const
+{
+  const std::string& world = setups_[vehicle].vehicle.world_frame;
+  if (frame.empty() || frame == world)
+    return "";
+  return "frame \"" + frame + "\" is not the world frame \"" + world + "\"";
+}
+
 void SwarmNode::onSetpoint(std::size_t vehicle, const geometry_msgs::PoseStamped::ConstPtr& message)
 {
   Setpoint setpoint;
-  if (!setpointFromPose(message->pose, &setpoint) ||
-      (!message->header.frame_id.empty() && message->header.frame_id != timing_.world_frame))
+  const bool ok = setpointFromPose(message->pose, &setpoint);
+  const std::string problem = worldFrameProblem(vehicle, message->header.frame_id);
+  controllerInput(vehicle, "setpoint",
+                  [vehicle, ok, setpoint, problem](SwarmCoupling& c)
+                  {
+                    if (!ok)
+                      return c.reject(vehicle, CommandLevel::kPosition, "non-finite position or invalid orientation");
+                    if (!problem.empty())
+                      return c.reject(vehicle, CommandLevel::kPosition, problem);
+                    return c.setPosition(vehicle, setpoint);
+                  });
+}
+
+void SwarmNode::onCmdVel(std::size_t vehicle, const geometry_msgs::Twist::ConstPtr& message)
+{
+  VelocityCommand command;
+  const bool ok = velocityFromTwist(*message, config_.vehicles[vehicle].cmd_vel_frame, &command);
+  controllerInput(vehicle, "cmd_vel",
+                  [vehicle, ok, command](SwarmCoupling& c)
+                  {
+                    return ok ? c.setVelocity(vehicle, command)
+                              : c.reject(vehicle, CommandLevel::kVelocity, "non-finite velocity or yaw rate");
+                  });
+}
+
+void SwarmNode::onCmdVelStamped(std::size_t vehicle, const geometry_msgs::TwistStamped::ConstPtr& message)
+{
+  VelocityCommand command;
+  const bool ok = velocityFromTwist(message->twist, config_.vehicles[vehicle].cmd_vel_frame, &command);
+  // The frame of the header: the vehicle's world frame or its body (heading) frame.
+  const std::string frame = message->header.frame_id;
+  const std::string& world = setups_[vehicle].vehicle.world_frame;
+  const std::string& body = setups_[vehicle].vehicle.base_frame;
+  std::string problem;
+  if (frame == world)
+    command.frame = VelocityFrame::kWorld;
+  else if (frame == body)
+    command.frame = VelocityFrame::kBody;
+  else if (!frame.empty())
+    problem = "unknown frame \"" + frame + "\" (use \"" + world + "\" or \"" + body + "\")";
+  controllerInput(vehicle, "cmd_vel_stamped",
+                  [vehicle, ok, command, problem](SwarmCoupling& c)
+                  {
+                    if (!ok)
+                      return c.reject(vehicle, CommandLevel::kVelocity, "non-finite velocity or yaw rate");
+                    if (!problem.empty())
+                      return c.reject(vehicle, CommandLevel::kVelocity, problem);
+                    return c.setVelocity(vehicle, command);
+                  });
+}
+
+void SwarmNode::onAttitudeTarget(std::size_t vehicle, const quadcopter_sim::AttitudeTarget::ConstPtr& message)
+{
+  bool rates_only = (message->type_mask & quadcopter_sim::AttitudeTarget::IGNORE_ATTITUDE) != 0;
+  AttitudeSetpoint attitude;
+  RateSetpoint rates;
+  std::string reason;
+  // The controller believes in the vehicle's own parameters (its maximum thrust too).
+  const bool ok = targetFromAttitudeMessage(*message, maxThrust(config_.vehicles[vehicle].simulator.params),
+                                            &rates_only, &attitude, &rates, &reason);
+  if (ok)
+    reason = worldFrameProblem(vehicle, message->header.frame_id);
+  controllerInput(vehicle, "attitude_target",
+                  [vehicle, rates_only, attitude, rates, reason](SwarmCoupling& c)
+                  {
+                    const CommandLevel level = rates_only ? CommandLevel::kBodyRates : CommandLevel::kAttitude;
+                    if (!reason.empty())
+                      return c.reject(vehicle, level, reason);
+                    return rates_only ? c.setBodyRates(vehicle, rates) : c.setAttitude(vehicle, attitude);
+                  });
+}
+
+void SwarmNode::onControllerRotorSpeeds(std::size_t vehicle, const RotorSpeeds::ConstPtr& message)
+{
+  const Eigen::Vector4d w = fromRotorSpeeds(*message);
+  controllerInput(vehicle, "cmd_rotor_speeds",
+                  [vehicle, w](SwarmCoupling& c) { return c.setRotorSpeeds(vehicle, w); });
+}
+
+bool SwarmNode::onArm(std::size_t vehicle, bool arm, std_srvs::Trigger::Response& response)
+{
+  try
   {
-    ++rejected_setpoints_;
-    engine_->log(vehicle).warn("setpoint rejected: non-finite, a bad orientation, or a frame other than \"%s\"",
-                               timing_.world_frame.c_str());
-    return;
-  }
-  engine_->post(
-      [this, vehicle, setpoint](Engine& engine)
-      {
-        const SetpointStatus status = coupling_.setSetpoint(vehicle, setpoint);
-        if (status != SetpointStatus::kAccepted)
+    const InputResult result = engine_->call<InputResult>(
+        [this, vehicle, arm](Engine&)
         {
-          ++rejected_setpoints_;
-          engine.log(vehicle).warn("setpoint %s", toString(status));
-        }
-      },
-      false, vehicle);
+          const InputResult r = arm ? coupling_.arm(vehicle) : coupling_.disarm(vehicle);
+          report(vehicle, arm ? "controller/arm" : "controller/disarm", r);
+          return r;
+        },
+        5.0, vehicle);
+    response.success = result.applied();
+    response.message = result.reason.empty() ? (arm ? "armed" : "disarmed") : result.reason;
+  }
+  catch (const EngineTimeout& e)
+  {
+    response.success = false;
+    response.message = e.what();
+  }
+  return true;
 }
 
 bool SwarmNode::onVehicleReset(std::size_t vehicle)
@@ -283,7 +460,8 @@ void SwarmNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status)
   {
     double time = 0.0;
     std::uint64_t steps = 0, contacts = 0, crashes = 0, pushes = 0, touching = 0, crashed = 0;
-    std::uint64_t rejected_commands = 0, numerical_failures = 0, schedule_resets = 0;
+    std::uint64_t rejected_commands = 0, numerical_failures = 0, schedule_resets = 0, rejected_disturbances = 0;
+    SwarmControllerCounters controllers;
     bool paused = false;
     std::string excursion;
   };
@@ -302,10 +480,12 @@ void SwarmNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status)
           r.crashes = coupling_.crashCount();
           r.pushes = coupling_.pushCount();
           r.touching = coupling_.contacts().size();
+          r.controllers = coupling_.controllerCounters();
           for (std::size_t i = 0; i < engine.size(); ++i)
           {
             const VehicleCounters c = engine.vehicle(i).counters();
             r.rejected_commands += c.rejected_commands;
+            r.rejected_disturbances += c.rejected_disturbances;
             r.numerical_failures += c.numerical_failures;
             r.crashed += coupling_.crashed(i) ? 1 : 0;
             if (r.excursion.empty() && !engine.vehicle(i).boundExcursion().empty())
@@ -336,7 +516,22 @@ void SwarmNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status)
   status.add("physics steps", s.steps);
   status.add("schedule resets", s.schedule_resets);
   status.add("rejected commands", s.rejected_commands);
-  status.add("rejected setpoints", rejected_setpoints_.load());
+  status.add("rejected disturbances", s.rejected_disturbances);
+  // The in-process controllers: how many are armed, and their inputs per command level.
+  const SwarmControllerCounters& k = s.controllers;
+  status.add("in-process controllers", k.controllers);
+  status.add("armed controllers", k.armed);
+  status.add("rejected setpoints", k.rejected[static_cast<std::size_t>(CommandLevel::kPosition)]);
+  for (const CommandLevel level : { CommandLevel::kPosition, CommandLevel::kVelocity, CommandLevel::kAttitude,
+                                    CommandLevel::kBodyRates, CommandLevel::kRotorSpeeds })
+  {
+    const auto l = static_cast<std::size_t>(level);
+    const std::string name = std::string(toString(level)) + " inputs ";
+    status.add(name + "accepted", k.accepted[l]);
+    status.add(name + "clamped", k.clamped[l]);
+    status.add(name + "rejected", k.rejected[l]);
+  }
+  status.add("arm and disarm requests rejected", k.rejected[static_cast<std::size_t>(CommandLevel::kNone)]);
   status.add("contacts enabled", config_.contacts.enabled);
   status.add("contact response", toString(config_.contacts.response));
   status.add("contacts", s.contacts);

@@ -148,6 +148,210 @@ TEST(Swarm, InProcessControllerEqualsTheControllerRunByHand)
   EXPECT_GT(vehicle.state().position.z(), 1.0);
 }
 
+/// The command levels that take input.
+enum class Level
+{
+  kPosition,
+  kVelocity,
+  kAttitude,
+  kBodyRates,
+  kRotorSpeeds
+};
+
+/// The inputs of every level, the k-th of a flight.
+struct LevelInputs
+{
+  Setpoint position;
+  VelocityCommand velocity;
+  AttitudeSetpoint attitude;
+  RateSetpoint rates;
+  Eigen::Vector4d rotor_speeds;
+};
+
+LevelInputs inputsFor(const Parameters& params, int k)
+{
+  const double hover_thrust = params.mass * params.gravity;
+  LevelInputs in;
+  in.position.position = Eigen::Vector3d(0.5, -0.5, 1.0 + 0.001 * k);
+  in.position.yaw = 0.3;
+  in.velocity.velocity = Eigen::Vector3d(0.5, 0.2, 0.4);
+  in.velocity.yaw_rate = 0.2;
+  in.velocity.frame = VelocityFrame::kBody;
+  in.attitude.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitX()));
+  in.attitude.thrust = 1.1 * hover_thrust;
+  in.rates.body_rates = Eigen::Vector3d(0.0, 0.0, 0.5);
+  in.rates.thrust = 1.05 * hover_thrust;
+  in.rotor_speeds = Eigen::Vector4d::Constant(1.03 * params.hoverRotorSpeed());
+  return in;
+}
+
+InputResult sendByHand(Level level, const LevelInputs& in, double time, FlightController* c)
+{
+  switch (level)
+  {
+    case Level::kPosition:
+      return c->setPosition(time, in.position);
+    case Level::kVelocity:
+      return c->setVelocity(time, in.velocity);
+    case Level::kAttitude:
+      return c->setAttitude(time, in.attitude);
+    case Level::kBodyRates:
+      return c->setBodyRates(time, in.rates);
+    case Level::kRotorSpeeds:
+      return c->setRotorSpeeds(time, in.rotor_speeds);
+  }
+  return {};
+}
+
+InputResult sendToSwarm(Level level, const LevelInputs& in, std::size_t i, SwarmCoupling* coupling)
+{
+  switch (level)
+  {
+    case Level::kPosition:
+      return coupling->setPosition(i, in.position);
+    case Level::kVelocity:
+      return coupling->setVelocity(i, in.velocity);
+    case Level::kAttitude:
+      return coupling->setAttitude(i, in.attitude);
+    case Level::kBodyRates:
+      return coupling->setBodyRates(i, in.rates);
+    case Level::kRotorSpeeds:
+      return coupling->setRotorSpeeds(i, in.rotor_speeds);
+  }
+  return {};
+}
+
+TEST(Swarm, EachCommandLevelEqualsAFlightControllerDrivenByHand)
+{
+  for (const Level level : { Level::kPosition, Level::kVelocity, Level::kAttitude, Level::kBodyRates,
+                             Level::kRotorSpeeds })
+  {
+    SCOPED_TRACE(static_cast<int>(level));
+    // A second vehicle flown from outside, to show that the coupling keeps them apart.
+    std::vector<SwarmVehicleSetup> setups = { vehicleAt("uav0", Eigen::Vector3d::Zero()),
+                                              vehicleAt("uav1", Eigen::Vector3d(3, 0, 0)) };
+    setups[0].controller_enabled = true;
+    setups[0].controller_period_steps = 10;
+    Swarm swarm(setups);
+    Vehicle vehicle(setups[0].vehicle);
+    FlightController by_hand(setups[0].vehicle.params, setups[0].gains, setups[0].flight);
+    const Parameters& params = setups[0].vehicle.params;
+    for (int k = 0; k < 3000; ++k)
+    {
+      if (k % 200 == 0)  // within every level's timeout (0.5 s)
+      {
+        const LevelInputs in = inputsFor(params, k);
+        const InputResult a = sendByHand(level, in, vehicle.time(), &by_hand);
+        const InputResult b = sendToSwarm(level, in, 0, &swarm.coupling());
+        ASSERT_EQ(a.status, b.status) << b.reason;
+        ASSERT_TRUE(b.applied()) << b.reason;
+      }
+      if (k % 10 == 0)
+      {
+        const FlightOutput out = by_hand.update(vehicle.time(), vehicle.state());
+        if (out.active)
+          vehicle.setCommand(out.rotor_speeds);
+      }
+      vehicle.step();
+      swarm.step();
+      ASSERT_EQ(swarm.vehicle(0).state().position, vehicle.state().position) << "step " << k;
+      ASSERT_EQ(swarm.vehicle(0).state().orientation.coeffs(), vehicle.state().orientation.coeffs());
+      ASSERT_EQ(swarm.vehicle(0).state().velocity, vehicle.state().velocity);
+      ASSERT_EQ(swarm.vehicle(0).state().body_rates, vehicle.state().body_rates);
+      ASSERT_EQ(swarm.vehicle(0).state().rotor_speeds, vehicle.state().rotor_speeds);
+    }
+    EXPECT_EQ(swarm.coupling().controller(0).level(), by_hand.level());
+    EXPECT_TRUE(swarm.coupling().controller(0).armed());
+    // It flew (the comparison is not of vehicles at rest); the other one stood.
+    EXPECT_GT(vehicle.state().position.z(), 0.1);
+    EXPECT_EQ(swarm.vehicle(1).state().position, setups[1].vehicle.initial_state.position);
+    const SwarmControllerCounters counters = swarm.coupling().controllerCounters();
+    EXPECT_EQ(counters.controllers, 1u);
+    EXPECT_EQ(counters.armed, 1u);
+    const CommandLevel core_level = by_hand.level();
+    EXPECT_EQ(counters.accepted[static_cast<std::size_t>(core_level)] +
+                  counters.clamped[static_cast<std::size_t>(core_level)],
+              15u);  // one input every 200 of 3000 steps
+  }
+}
+
+TEST(Swarm, ALevelWithoutInputHoldsThenLandsAndDisarms)
+{
+  SwarmVehicleSetup v = vehicleAt("uav0", Eigen::Vector3d::Zero());
+  v.controller_enabled = true;
+  v.flight.velocity_timeout = 0.5;
+  v.flight.hold_timeout = 1.0;
+  Swarm swarm({ v });
+  VelocityCommand up;
+  up.velocity = Eigen::Vector3d(0.0, 0.0, 1.0);
+  ASSERT_TRUE(swarm.coupling().setVelocity(0, up).applied());
+  for (int k = 0; k < 500; ++k)  // 0.5 s: climbing
+    swarm.step();
+  EXPECT_EQ(swarm.coupling().controller(0).level(), CommandLevel::kVelocity);
+  EXPECT_GT(swarm.vehicle(0).state().velocity.z(), 0.5);
+  for (int k = 0; k < 20; ++k)  // past the timeout: holding where it timed out
+    swarm.step();
+  EXPECT_EQ(swarm.coupling().controller(0).level(), CommandLevel::kHold);
+  for (int k = 0; k < 1000; ++k)  // within the hold timeout (1 s)
+    swarm.step();
+  EXPECT_EQ(swarm.coupling().controller(0).level(), CommandLevel::kHold);
+  EXPECT_GT(swarm.vehicle(0).state().position.z(), 0.2);  // held up there
+  for (int k = 0; k < 20; ++k)
+    swarm.step();
+  EXPECT_EQ(swarm.coupling().controller(0).level(), CommandLevel::kLand);
+  for (int k = 0; k < 10000 && swarm.coupling().controller(0).armed(); ++k)
+    swarm.step();
+  EXPECT_FALSE(swarm.coupling().controller(0).armed()) << "it did not land and disarm";
+  EXPECT_NEAR(swarm.vehicle(0).state().position.z(), 0.0, 1e-3);
+  EXPECT_EQ(swarm.vehicle(0).command(), Eigen::Vector4d::Zero());
+  bool logged_hold = false;
+  for (const std::string& event : swarm.coupling().takeEvents(0))
+    logged_hold = logged_hold || event.find("-> hold (no velocity input for 0.5 s)") != std::string::npos;
+  EXPECT_TRUE(logged_hold);
+  EXPECT_EQ(swarm.coupling().controllerCounters().armed, 0u);
+}
+
+TEST(Swarm, ArmingOnRequestAndResetStandsTheVehicleAgain)
+{
+  SwarmVehicleSetup v = vehicleAt("uav0", Eigen::Vector3d::Zero());
+  v.controller_enabled = true;
+  v.flight.arm_on_first_setpoint = false;
+  Swarm swarm({ v, vehicleAt("uav1", Eigen::Vector3d(3, 0, 0)) });
+  Setpoint target;
+  target.position = Eigen::Vector3d(0, 0, 1);
+  // Disarmed: refused with the reason, and the vehicle stands.
+  EXPECT_EQ(swarm.coupling().setSetpoint(0, target), SetpointStatus::kRejected);
+  EXPECT_EQ(swarm.coupling().setPosition(0, target).reason,
+            "disarmed: arm before sending commands (arm_on_first_setpoint is off)");
+  for (int k = 0; k < 500; ++k)
+    swarm.step();
+  EXPECT_EQ(swarm.vehicle(0).state().position, v.vehicle.initial_state.position);
+  EXPECT_TRUE(swarm.coupling().arm(0).applied());
+  EXPECT_EQ(swarm.coupling().setSetpoint(0, target), SetpointStatus::kAccepted);
+  for (int k = 0; k < 6000; ++k)
+    swarm.step();
+  EXPECT_NEAR((swarm.vehicle(0).state().position - target.position).norm(), 0.0, kSettledPosition);
+  // Inputs for a vehicle without a controller are refused and counted.
+  EXPECT_EQ(swarm.coupling().setVelocity(1, VelocityCommand()).reason,
+            "rejected: the vehicle has no in-process controller");
+  EXPECT_EQ(swarm.coupling().controllerCounters().without_controller, 1u);
+  // Disarm: zero rotor speeds from the next control step (within one period).
+  EXPECT_TRUE(swarm.coupling().disarm(0).applied());
+  for (int k = 0; k < v.controller_period_steps; ++k)
+    swarm.step();
+  EXPECT_EQ(swarm.vehicle(0).command(), Eigen::Vector4d::Zero());
+  // Reset: the vehicle stands at its start until armed again; the counts are kept.
+  swarm.reset(0);
+  EXPECT_FALSE(swarm.coupling().hasSetpoint(0));
+  EXPECT_FALSE(swarm.coupling().controller(0).armed());
+  for (int k = 0; k < 500; ++k)
+    swarm.step();
+  EXPECT_EQ(swarm.vehicle(0).state().position, v.vehicle.initial_state.position);
+  const SwarmControllerCounters counters = swarm.coupling().controllerCounters();
+  EXPECT_EQ(counters.accepted[static_cast<std::size_t>(CommandLevel::kPosition)], 1u);
+  EXPECT_EQ(counters.rejected[static_cast<std::size_t>(CommandLevel::kPosition)], 2u);
+}
+
 TEST(Swarm, ContactsAreCountedOncePerEncounter)
 {
   SwarmContactOptions contacts;

@@ -1,5 +1,6 @@
 // The engine's pieces that need no master: the input queue and the bag sink.
 #include <chrono>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -341,6 +342,36 @@ TEST(LockstepPacer, APeriodNeedsACommandOfEveryVehicle)
   EXPECT_EQ(pacer.stamp(a, 20), 20u);
   EXPECT_TRUE(pacer.wakeFor(a));
   EXPECT_FALSE(pacer.wakeFor(rejected));
+}
+
+TEST(LockstepPacer, OnlyTheVehiclesThatNeedACommandPaceThePeriods)
+{
+  // Vehicle 1 is flown by an in-process controller: its commands are no periods.
+  LockstepPacer pacer(10, 3);
+  EXPECT_THROW(pacer.setNeedsCommand({ true, false }), std::invalid_argument);
+  pacer.setNeedsCommand({ true, false, true });
+  EXPECT_FALSE(pacer.needsCommand(1));
+  EngineInput a;
+  a.kind = EngineInput::Kind::kCommand;
+  a.period = true;
+  EngineInput b = a, c = a;
+  b.vehicle = 1;
+  c.vehicle = 2;
+  EXPECT_FALSE(pacer.ready(0));
+  EXPECT_EQ(pacer.stamp(b, 0), 0u);
+  EXPECT_EQ(pacer.stamp(b, 0), 0u);  // not queued as periods: at once, every time
+  EXPECT_FALSE(pacer.ready(0));
+  EXPECT_EQ(pacer.stamp(a, 0), 0u);
+  EXPECT_FALSE(pacer.ready(0));  // vehicle 2 has none yet
+  EXPECT_EQ(pacer.stamp(c, 0), 0u);
+  EXPECT_TRUE(pacer.ready(0));
+  EXPECT_FALSE(pacer.ready(1));
+  // Without a mask every vehicle needs one (the single node, a swarm without controllers).
+  LockstepPacer all(10, 2);
+  EXPECT_EQ(all.stamp(a, 0), 0u);
+  EXPECT_FALSE(all.ready(0));
+  EXPECT_EQ(all.stamp(b, 0), 0u);
+  EXPECT_TRUE(all.ready(0));
 }
 
 }  // namespace

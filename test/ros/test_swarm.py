@@ -13,6 +13,13 @@ launch file (the `scenario` private parameter):
 - fleet: two swarm processes under one master, each owning half of one fleet; one tf
   tree with every vehicle, and each process flies its own.
 - bad_parameters: bad per-vehicle values stop the node, naming the vehicle and the key.
+- levels: in real time, one vehicle flies by cmd_vel and another by attitude_target
+  (their in-process controllers, the controller node's topics); a wind on a third one
+  moves only that one; a hostile wind is rejected and counted; a level without input
+  falls back to holding; controller/disarm stops a vehicle's rotors.
+- mixed_lockstep: two identical swarms in lockstep, each with one vehicle commanded from
+  outside (it paces the periods) and one flown by its in-process controller: the periods
+  advance, the controlled vehicle flies, and the two swarms agree bit for bit.
 """
 import math
 import os
@@ -28,10 +35,11 @@ import rospy
 import rosunit
 import tf2_ros
 from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import Twist, Vector3Stamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu
 from std_msgs.msg import UInt64
-from std_srvs.srv import Empty
+from std_srvs.srv import Empty, Trigger
 from tf2_msgs.msg import TFMessage
 
 from flight_util import Vehicle, distance, wait_until
@@ -43,6 +51,16 @@ PERIODS = 30  # lockstep periods flown by each vehicle
 SEED = 20261216
 ARRIVAL_TOLERANCE = 0.05  # [m] after the flight below
 FLIGHT = 6.0  # [s] of simulated time to arrive
+COMMAND_RATE = 20.0  # [Hz] of the command-level messages (cmd_vel, attitude_target, wind)
+FORWARD_SPEED = 0.5  # [m/s] of the cmd_vel flight
+SPEED_TOLERANCE = 0.1  # [m/s] of the mean forward speed over the last second of it
+ROLL = 0.1  # [rad] of the attitude_target flight
+ROLL_TOLERANCE = 0.02  # [rad] of the mean roll over the last second of it
+LEVEL_FLIGHT = 2.5  # [s] of simulated time flown by each level
+WIND = 5.0  # [m/s] along x on one vehicle: about 0.7 m off its setpoint (drag 0.25 kg/s)
+WIND_OFFSET = 0.3  # [m]: it moved at least this far downwind
+HOLD_SPEED = 0.05  # [m/s]: stopped after the fallback to holding
+MIXED_PERIODS = 150  # lockstep periods of the mixed swarms (1.5 s: the take-off is under way)
 
 
 def rotor_speeds_message(speeds):
@@ -207,9 +225,13 @@ class SwarmTest(unittest.TestCase):
         self.assertTrue(b.wait_simulated(3.0, 60.0))
         return a, b, contacts
 
-    def diagnostics_value(self, key):
+    def diagnostics_value(self, key, node=None):
+        """`key` of the latest /diagnostics message (of the swarm node `node`, e.g.
+        "swarm_a", when given), or None."""
         message = rospy.wait_for_message("/diagnostics", DiagnosticArray, 10.0)
         for status in message.status:
+            if node is not None and not status.name.startswith(node + ":"):
+                continue
             for kv in status.values:
                 if kv.key == key:
                     return kv.value
@@ -239,6 +261,150 @@ class SwarmTest(unittest.TestCase):
         pa, pb = a.latest().pose.pose.position, b.latest().pose.pose.position
         self.assertGreater(math.hypot(pa.x - pb.x, pa.y - pb.y), 0.5)
         self.assertEqual(self.diagnostics_value("crashed vehicles"), "0")
+
+    # -- command levels, per-vehicle wind, arming -----------------------------------------
+    def publish_for(self, publisher, message, seconds, vehicle):
+        """Publishes `message` at COMMAND_RATE until `seconds` of simulated time passed
+        (by `vehicle`'s odometry); returns the odometry stamp at the start."""
+        start = vehicle.latest().header.stamp
+        deadline = time.monotonic() + 60.0
+        rate = rospy.Rate(COMMAND_RATE)
+        while vehicle.latest().header.stamp < start + rospy.Duration(seconds) and time.monotonic() < deadline:
+            publisher.publish(message)
+            rate.sleep()
+        return start
+
+    def test_levels(self):
+        if self.scenario() != "levels":
+            self.skipTest("scenario levels only")
+        from quadcopter_sim.msg import AttitudeTarget
+
+        names = ["uav0", "uav1", "uav2"]
+        vehicles = {n: Vehicle("/" + n) for n in names}
+        for n, v in vehicles.items():
+            self.assertTrue(v.wait_ready(STARTUP_TIMEOUT), "%s did not come up" % n)
+        targets = {}
+        for n, v in vehicles.items():
+            start = v.latest().pose.pose.position
+            targets[n] = (start.x, start.y, 1.5)
+            v.fly_to(*targets[n])
+        self.assertTrue(vehicles["uav2"].wait_simulated(FLIGHT, 90.0))
+        for n, v in vehicles.items():
+            self.assertLess(distance(v.latest(), targets[n]), ARRIVAL_TOLERANCE, n)
+
+        # Wind on uav2 only: it is blown downwind (its P position loop leaves an offset);
+        # the others stay where they are.
+        wind = rospy.Publisher("/uav2/wind", Vector3Stamped, queue_size=10)
+        self.assertTrue(wait_until(lambda: wind.get_num_connections() > 0, STARTUP_TIMEOUT))
+        message = Vector3Stamped()
+        message.vector.x = WIND
+        self.publish_for(wind, message, 4.0, vehicles["uav2"])
+        self.assertGreater(vehicles["uav2"].latest().pose.pose.position.x - targets["uav2"][0], WIND_OFFSET)
+        for n in ("uav0", "uav1"):
+            self.assertLess(distance(vehicles[n].latest(), targets[n]), ARRIVAL_TOLERANCE, n)
+        # A hostile wind is rejected by the vehicle, and counted.
+        message.vector.x = 1e300
+        wind.publish(message)
+        self.assertTrue(wait_until(lambda: self.diagnostics_value("rejected disturbances") == "1", 20.0))
+
+        # uav0 by cmd_vel (the heading frame: forward is +x at yaw 0), uav1 by
+        # attitude_target (a roll: it drifts towards -y), at the same time.
+        for n in ("uav0", "uav1"):
+            vehicles[n].stop()
+        cmd_vel = rospy.Publisher("/uav0/cmd_vel", Twist, queue_size=10)
+        attitude = rospy.Publisher("/uav1/attitude_target", AttitudeTarget, queue_size=10)
+        self.assertTrue(wait_until(lambda: cmd_vel.get_num_connections() > 0 and attitude.get_num_connections() > 0,
+                                   STARTUP_TIMEOUT))
+        mass, gravity = rospy.get_param("/swarm/mass"), rospy.get_param("/swarm/gravity")
+        twist = Twist()
+        twist.linear.x = FORWARD_SPEED
+        target = AttitudeTarget()
+        target.orientation.x, target.orientation.w = math.sin(0.5 * ROLL), math.cos(0.5 * ROLL)
+        target.thrust = mass * gravity / math.cos(ROLL)  # holds the altitude while tilted
+        target.thrust_mode = AttitudeTarget.THRUST_ABSOLUTE
+        rate = rospy.Rate(COMMAND_RATE)
+        start = vehicles["uav0"].latest().header.stamp
+        deadline = time.monotonic() + 90.0
+        while vehicles["uav0"].latest().header.stamp < start + rospy.Duration(LEVEL_FLIGHT) and \
+                time.monotonic() < deadline:
+            cmd_vel.publish(twist)
+            target.header.stamp = rospy.Time.now()
+            attitude.publish(target)
+            rate.sleep()
+        last = start + rospy.Duration(LEVEL_FLIGHT - 1.0)
+        forward = [m.twist.twist.linear.x for m in vehicles["uav0"].history() if m.header.stamp >= last]
+        self.assertGreater(len(forward), 50)
+        self.assertLess(abs(sum(forward) / len(forward) - FORWARD_SPEED), SPEED_TOLERANCE)
+        roll = []
+        for m in vehicles["uav1"].history():
+            if m.header.stamp >= last:
+                q = m.pose.pose.orientation
+                roll.append(math.atan2(2.0 * (q.w * q.x + q.y * q.z), 1.0 - 2.0 * (q.x * q.x + q.y * q.y)))
+        self.assertGreater(len(roll), 50)
+        self.assertLess(abs(sum(roll) / len(roll) - ROLL), ROLL_TOLERANCE)
+        self.assertLess(vehicles["uav1"].latest().pose.pose.position.y, targets["uav1"][1] - 0.1)
+        self.assertGreater(vehicles["uav0"].latest().pose.pose.position.x, targets["uav0"][0] + 0.5)
+        self.assertEqual(self.diagnostics_value("velocity inputs rejected"), "0")
+        self.assertNotEqual(self.diagnostics_value("velocity inputs accepted"), "0")
+        self.assertNotEqual(self.diagnostics_value("attitude inputs accepted"), "0")
+
+        # No more input: both fall back to holding (timeouts 0.5 s) and stop.
+        self.assertTrue(vehicles["uav0"].wait_simulated(4.0, 60.0))
+        for n in ("uav0", "uav1"):
+            v = vehicles[n].latest().twist.twist.linear
+            self.assertLess(math.sqrt(v.x ** 2 + v.y ** 2 + v.z ** 2), HOLD_SPEED, n)
+        self.assertEqual(self.diagnostics_value("armed controllers"), "3")
+
+        # Disarm uav2: its rotors stop and it falls; the others hold.
+        vehicles["uav2"].stop()
+        answer = rospy.ServiceProxy("/uav2/controller/disarm", Trigger)()
+        self.assertTrue(answer.success, answer.message)
+        self.assertTrue(vehicles["uav2"].wait_simulated(2.0, 60.0))
+        self.assertLess(vehicles["uav2"].latest().pose.pose.position.z, 0.05)
+        self.assertGreater(vehicles["uav0"].latest().pose.pose.position.z, 1.3)
+        self.assertTrue(wait_until(lambda: self.diagnostics_value("armed controllers") == "2", 20.0))
+
+    # -- a mixed swarm in lockstep, deterministic --------------------------------------------
+    def test_mixed_lockstep(self):
+        if self.scenario() != "mixed_lockstep":
+            self.skipTest("scenario mixed_lockstep only")
+        from geometry_msgs.msg import PoseStamped
+        from quadcopter_sim.msg import RotorSpeeds
+
+        steps_per_period = int(round(PERIOD / 0.001))
+        odom = {n: Recorder("/%s/odom" % n, Odometry) for n in ("a0", "a1", "b0", "b1")}
+        for n, r in odom.items():
+            self.assertTrue(wait_until(lambda: r.all(), STARTUP_TIMEOUT), "%s: no initial odometry" % n)
+        # The controlled vehicles' setpoint, taken at step 0 (before any period runs).
+        for swarm, name in (("swarm_a", "a1"), ("swarm_b", "b1")):
+            setpoint = rospy.Publisher("/%s/setpoint" % name, PoseStamped, queue_size=1, latch=True)
+            self.assertTrue(wait_until(lambda: setpoint.get_num_connections() > 0, STARTUP_TIMEOUT))
+            start = odom[name].all()[0].pose.pose.position
+            message = PoseStamped()
+            message.pose.position.x, message.pose.position.y, message.pose.position.z = start.x, start.y, 1.0
+            message.pose.orientation.w = 1.0
+            setpoint.publish(message)
+            self.assertTrue(wait_until(lambda: self.diagnostics_value("position inputs accepted", swarm) == "1",
+                                       30.0), "%s did not take the setpoint" % name)
+        commands = commands_for(0) * (MIXED_PERIODS // PERIODS + 1)
+        publishers = [rospy.Publisher("/%s/command/rotor_speeds" % n, RotorSpeeds, queue_size=100)
+                      for n in ("a0", "b0")]
+        self.assertTrue(wait_until(lambda: all(p.get_num_connections() > 0 for p in publishers), STARTUP_TIMEOUT))
+        for k in range(MIXED_PERIODS):
+            for p in publishers:
+                p.publish(rotor_speeds_message(commands[k]))
+            stamp = rospy.Time(0, (k + 1) * steps_per_period * 1000000)
+            self.assertTrue(wait_until(lambda: all(r.stamped(stamp) is not None for r in odom.values()), 20.0),
+                            "the swarms did not advance period %d" % k)
+        numbers = {n: [(m.header.stamp.to_nsec(), odom_numbers(m)) for m in r.all()] for n, r in odom.items()}
+        # One odometry message per period (100 Hz), and the initial one.
+        self.assertEqual(len(numbers["a1"]), MIXED_PERIODS + 1)
+        self.assertEqual(numbers["a0"], numbers["b0"])
+        self.assertEqual(numbers["a1"], numbers["b1"])
+        # The in-process controller flew its vehicle up; the outside commands flew the other.
+        self.assertGreater(numbers["a1"][-1][1][2], 0.3)
+        self.assertGreater(numbers["a0"][-1][1][2], 0.001)
+        self.assertNotEqual(numbers["a0"][-1][1], numbers["a1"][-1][1])
 
     # -- a fleet in two processes --------------------------------------------------------
     def test_fleet(self):

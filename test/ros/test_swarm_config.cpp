@@ -147,13 +147,41 @@ TEST(SwarmConfig, KeysOfTheWholeSwarmAreNotPerVehicle)
                    { "vehicle uav2", "whole swarm" });
 }
 
-TEST(SwarmConfig, LockstepNeedsEveryVehicleCommandedFromOutside)
+TEST(SwarmConfig, LockstepNeedsAVehicleCommandedFromOutside)
 {
-  expectOneProblem(shipped("{lockstep: true, overrides: {uav3: {controller: {enabled: true}}}, "
-                           "controller: {enabled: false}}"),
-                   kNs + "/lockstep", { "uav3", "in-process controller" });
+  // Mixed: the in-process controllers are their vehicles' command source, the others pace.
   SwarmConfig config;
+  EXPECT_TRUE(loadSwarmConfig(shipped("{lockstep: true, overrides: {uav3: {controller: {enabled: true}}}, "
+                                      "controller: {enabled: false}}"),
+                              kNs, &config)
+                  .empty());
+  EXPECT_TRUE(config.vehicles[3].controller_enabled);
+  EXPECT_FALSE(config.vehicles[0].controller_enabled);
   EXPECT_TRUE(loadSwarmConfig(shipped("{lockstep: true, controller: {enabled: false}}"), kNs, &config).empty());
+  // Every vehicle in-process: nothing paces the periods.
+  expectOneProblem(shipped("{lockstep: true, controller: {enabled: true}}"), kNs + "/lockstep",
+                   { "every vehicle", "in-process controller", "rotor commands from outside" });
+}
+
+TEST(SwarmConfig, ControllerOptionsAreTheControllerNodesKeysPerVehicle)
+{
+  SwarmConfig config;
+  const auto problems = loadSwarmConfig(
+      shipped("{controller: {enabled: true, timeouts: {velocity: 0.25}, cmd_vel_frame: world}, "
+              "overrides: {uav1: {controller: {arm_on_first_setpoint: false, landing: {speed: 0.3}}}}}"),
+      kNs, &config);
+  ASSERT_TRUE(problems.empty()) << describe(problems);
+  EXPECT_EQ(config.vehicles[0].flight.velocity_timeout, 0.25);
+  EXPECT_TRUE(config.vehicles[0].flight.arm_on_first_setpoint);
+  EXPECT_EQ(config.vehicles[0].cmd_vel_frame, VelocityFrame::kWorld);
+  EXPECT_FALSE(config.vehicles[1].flight.arm_on_first_setpoint);
+  EXPECT_EQ(config.vehicles[1].flight.landing_speed, 0.3);
+  EXPECT_EQ(config.vehicles[1].flight.velocity_timeout, 0.25);
+  // The defaults are config/controller.yaml's (the table's).
+  EXPECT_EQ(config.vehicles[2].flight.hold_timeout, FlightControllerOptions().hold_timeout);
+  EXPECT_EQ(toSwarmVehicleSetup(config.vehicles[1]).flight.landing_speed, 0.3);
+  expectOneProblem(shipped("overrides: {uav2: {controller: {enabled: true, timeouts: {hold: -1}}}}"),
+                   kNs + "/overrides/uav2/controller/timeouts/hold", { "vehicle uav2" });
 }
 
 TEST(SwarmConfig, BadSwarmKeys)

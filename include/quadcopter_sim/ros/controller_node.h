@@ -32,6 +32,7 @@
 #include "quadcopter_sim/flight_controller.h"
 #include "quadcopter_sim/ros/controller_config.h"
 #include "quadcopter_sim/ros/controller_reconfigure.h"
+#include "quadcopter_sim/ros/conversions.h"
 #include "quadcopter_sim/state.h"
 
 namespace quadcopter_sim
@@ -41,29 +42,6 @@ namespace ros_layer
 /// Thrown by the constructor when the configuration is invalid; what() lists every
 /// bad key by its resolved name. The package's one parameter exception.
 using ControllerConfigError = ParameterError;
-
-/// The state carried by an odometry message of the conventions: pose in the world,
-/// twist in the body frame (the velocity is rotated into the world frame here).
-/// Rotor speeds are left zero. Returns false when a value is non-finite or the
-/// quaternion is far from unit norm (it is normalised otherwise).
-bool stateFromOdometry(const nav_msgs::Odometry& odometry, State* state);
-
-/// The setpoint of a pose: its position and the yaw of its orientation (roll and
-/// pitch are ignored: the controller chooses them). Returns false for a non-finite
-/// position or a zero or non-finite quaternion.
-bool setpointFromPose(const geometry_msgs::Pose& pose, Setpoint* setpoint);
-
-/// The target of an AttitudeSetpoint message (attitude + thrust when IGNORE_ATTITUDE is
-/// clear, body rates + thrust when it is set; see msg/AttitudeSetpoint.msg), the thrust
-/// in newtons (`max_thrust` [N] scales a normalised one). Returns false with `reason`
-/// for a non-finite field, IGNORE_THRUST, or an unknown thrust_mode; the range of the
-/// thrust and the quaternion's norm are checked by the FlightController.
-bool targetFromAttitudeMessage(const quadcopter_sim::AttitudeTarget& message, double max_thrust, bool* rates_only,
-                               AttitudeSetpoint* attitude, RateSetpoint* rates, std::string* reason);
-
-/// The velocity command of a Twist: linear [m/s] and angular.z as the yaw rate [rad/s]
-/// (angular.x and .y are ignored). False for a non-finite field.
-bool velocityFromTwist(const geometry_msgs::Twist& twist, VelocityFrame frame, VelocityCommand* command);
 
 class ControllerNode
 {

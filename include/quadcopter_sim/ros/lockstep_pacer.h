@@ -1,7 +1,12 @@
 // Lockstep: a period (a whole number of physics steps) advances when every vehicle
-// has its command for it. Commands are queued, so a burst of N commands of each
-// vehicle advances exactly N periods; a command the vehicle would reject changes
-// nothing and does not advance time. /clock is handed out at the end of each period.
+// that needs a command has its command for it. Commands are queued, so a burst of N
+// commands of each vehicle advances exactly N periods; a command the vehicle would
+// reject changes nothing and does not advance time. /clock is handed out at the end
+// of each period. A vehicle flown by an in-process controller (the swarm's) does not
+// need one: its controller commands it at every control step inside the period, so
+// the periods are paced by the vehicles commanded from outside alone
+// (setNeedsCommand()). With no vehicle that needs a command nothing would pace the
+// run; the swarm's loader refuses that configuration.
 #pragma once
 
 #include <cstdint>
@@ -19,6 +24,11 @@ class LockstepPacer : public Pacer
   /// `period_steps` physics steps per command; `vehicles` vehicles each need one.
   LockstepPacer(std::uint64_t period_steps, std::size_t vehicles);
 
+  /// Which vehicles need a command for each period (true: commanded from outside);
+  /// by default all. Before the engine starts; one entry per vehicle.
+  void setNeedsCommand(const std::vector<bool>& needs_command);
+  bool needsCommand(std::size_t vehicle) const { return needs_command_[vehicle]; }
+
   const char* description() const override { return "lockstep"; }
   void run(Engine& engine, const std::atomic<bool>& running) override;
   /// A period's command takes effect at the start of the first period its vehicle
@@ -31,13 +41,16 @@ class LockstepPacer : public Pacer
 
   std::uint64_t periodSteps() const { return period_steps_; }
 
- private:
-  /// Under the queue's lock: true when every vehicle has a command for period `period`.
+  /// Under the queue's lock: true when every vehicle that needs a command has one
+  /// for period `period`.
   bool ready(std::uint64_t period) const;
 
+ private:
   const std::uint64_t period_steps_;
   /// Per vehicle, the first period without a queued command (under the queue's lock).
   std::vector<std::uint64_t> next_period_;
+  /// Per vehicle, true when it needs a command for each period.
+  std::vector<bool> needs_command_;
 };
 
 }  // namespace ros_layer

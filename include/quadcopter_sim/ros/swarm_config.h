@@ -23,6 +23,7 @@
 #include <xmlrpcpp/XmlRpcValue.h>
 
 #include "quadcopter_sim/controller.h"
+#include "quadcopter_sim/flight_controller.h"
 #include "quadcopter_sim/ros/simulator_config.h"
 #include "quadcopter_sim/swarm.h"
 
@@ -37,6 +38,11 @@ struct SwarmVehicleConfig
   SimulatorConfig simulator;  ///< the single node's configuration of this vehicle
   bool controller_enabled = false;
   ControllerGains gains;
+  /// Timeouts, arming, landing (controller/timeouts/*, controller/landing/*,
+  /// controller/arm_on_first_setpoint).
+  FlightControllerOptions flight;
+  /// The frame of /<name>/cmd_vel (controller/cmd_vel_frame).
+  VelocityFrame cmd_vel_frame = VelocityFrame::kBody;
   double controller_rate = 100.0;  ///< [Hz]; a whole divisor of physics_rate
   int controller_period_steps = 10;
 };

@@ -1,18 +1,21 @@
 // The swarm node: one process, one physics thread, N vehicles, on the same engine
 // as the single node (engine.h: Vehicles, the input queue, a pacer, the ROS
 // publisher sink). Each vehicle has the single node's topics and services under
-// /<name>/ (odom, imu, rotor_speeds, command/rotor_speeds, sim/reset, sim/set_state;
-// setpoint for its in-process controller), frames <name>/<base_frame>; one /tf
-// message per tf period carries every vehicle, one MarkerArray (~markers) every
-// airframe. What the swarm adds to the engine runs around each step (StepHook): the
-// in-process controllers and the contacts (the core's SwarmCoupling).
+// /<name>/ (odom, imu, rotor_speeds, wind, external_wrench, command/rotor_speeds,
+// sim/reset, sim/set_state), frames <name>/<base_frame>; one /tf message per tf
+// period carries every vehicle, one MarkerArray (~markers) every airframe. A vehicle
+// flown by its in-process controller has the controller node's topics instead of
+// command/rotor_speeds: setpoint, cmd_vel, cmd_vel_stamped, attitude_target,
+// cmd_rotor_speeds, and the services controller/arm and controller/disarm. What the
+// swarm adds to the engine runs around each step (StepHook): the in-process
+// controllers and the contacts (the core's SwarmCoupling).
 //
 // Constructed from (node handle, private node handle), so the node's main() and the
 // nodelet wrap the same class. Callbacks only queue inputs.
 #pragma once
 
-#include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -20,9 +23,15 @@
 
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/Twist.h>
+#include <geometry_msgs/TwistStamped.h>
+#include <geometry_msgs/Vector3Stamped.h>
+#include <geometry_msgs/WrenchStamped.h>
 #include <ros/ros.h>
 #include <std_srvs/Empty.h>
+#include <std_srvs/Trigger.h>
 
+#include "quadcopter_sim/AttitudeTarget.h"
 #include "quadcopter_sim/RotorSpeeds.h"
 #include "quadcopter_sim/SetState.h"
 #include "quadcopter_sim/ros/engine.h"
@@ -64,7 +73,22 @@ class SwarmNode : private StepHook
   void afterStep(std::vector<Vehicle>& vehicles) override;
 
   void onCommand(std::size_t vehicle, const RotorSpeeds::ConstPtr& message);
+  void onWind(std::size_t vehicle, const geometry_msgs::Vector3Stamped::ConstPtr& message);
+  void onWrench(std::size_t vehicle, const geometry_msgs::WrenchStamped::ConstPtr& message);
+  // The in-process controller's inputs (the controller node's topics).
   void onSetpoint(std::size_t vehicle, const geometry_msgs::PoseStamped::ConstPtr& message);
+  void onCmdVel(std::size_t vehicle, const geometry_msgs::Twist::ConstPtr& message);
+  void onCmdVelStamped(std::size_t vehicle, const geometry_msgs::TwistStamped::ConstPtr& message);
+  void onAttitudeTarget(std::size_t vehicle, const quadcopter_sim::AttitudeTarget::ConstPtr& message);
+  void onControllerRotorSpeeds(std::size_t vehicle, const RotorSpeeds::ConstPtr& message);
+  bool onArm(std::size_t vehicle, bool arm, std_srvs::Trigger::Response& response);
+  /// Physics thread: runs `input` on the coupling for `vehicle` and logs its answer
+  /// (a rejection or a clamp, throttled) and the controller's state changes.
+  void controllerInput(std::size_t vehicle, const char* topic, std::function<InputResult(SwarmCoupling&)> input);
+  /// Physics thread: logs the answer to an input of `topic` and the controller's events.
+  void report(std::size_t vehicle, const char* topic, const InputResult& result);
+  /// Empty when `frame` is empty or the vehicle's world frame, else the reason.
+  std::string worldFrameProblem(std::size_t vehicle, const std::string& frame) const;
   bool onVehicleReset(std::size_t vehicle);
   bool onSetState(std::size_t vehicle, SetState::Request& request, SetState::Response& response);
   bool onReset(std_srvs::Empty::Request&, std_srvs::Empty::Response&);
@@ -82,16 +106,17 @@ class SwarmNode : private StepHook
 
   struct VehicleIo
   {
-    ros::Subscriber command_sub, setpoint_sub;
-    ros::ServiceServer reset_srv, set_state_srv;
+    ros::Subscriber command_sub, wind_sub, wrench_sub;
+    ros::Subscriber setpoint_sub, cmd_vel_sub, cmd_vel_stamped_sub, attitude_sub, rotor_speeds_sub;
+    ros::ServiceServer reset_srv, set_state_srv, arm_srv, disarm_srv;
   };
   std::vector<VehicleIo> io_;
+  std::vector<bool> has_controller_;  ///< per vehicle, from the configuration
   ros::Publisher contacts_pub_;
   ros::ServiceServer pause_srv_, unpause_srv_, reset_srv_;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::WallTimer diagnostics_timer_;
   std::uint64_t published_contacts_ = 0;  ///< physics thread
-  std::atomic<std::uint64_t> rejected_setpoints_ { 0 };
 };
 
 }  // namespace ros_layer
