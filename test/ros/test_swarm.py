@@ -140,8 +140,10 @@ class SwarmTest(unittest.TestCase):
             for i in range(count):
                 publishers[i].publish(rotor_speeds_message(commands[i][k]))
             stamp = rospy.Time(0, (k + 1) * steps_per_period * 1000000)
-            self.assertTrue(wait_until(lambda: all(r.stamped(stamp) is not None for r in swarm_odom), 20.0),
-                            "the swarm did not advance period %d" % k)
+            # Both topics to the end of the period: each arrives in order, but one topic
+            # may be behind the other.
+            self.assertTrue(wait_until(lambda: all(r.stamped(stamp) is not None for r in swarm_odom + swarm_imu),
+                                       20.0), "the swarm did not advance period %d" % k)
 
         # The single node: each vehicle's commands in turn, after a reset (simulated time
         # runs on; the dynamics do not depend on it).
@@ -156,7 +158,8 @@ class SwarmTest(unittest.TestCase):
             for k in range(PERIODS):
                 single.publish(rotor_speeds_message(commands[i][k]))
                 stamp = rospy.Time(0, (offset + (k + 1) * steps_per_period) * 1000000)
-                self.assertTrue(wait_until(lambda: single_odom.stamped(stamp) is not None, 20.0),
+                self.assertTrue(wait_until(lambda: single_odom.stamped(stamp) is not None and
+                                           single_imu.stamped(stamp) is not None, 20.0),
                                 "the single node did not advance")
             by_step = lambda recorder, shift: {int(round(m.header.stamp.to_nsec() / 1e6)) - shift: m
                                                for m in recorder.all()}
