@@ -35,7 +35,7 @@ import rospy
 import rosunit
 import tf2_ros
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import Twist, Vector3Stamped
+from geometry_msgs.msg import Twist, TwistStamped, Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu
 from std_msgs.msg import UInt64
@@ -305,10 +305,16 @@ class SwarmTest(unittest.TestCase):
         self.assertGreater(vehicles["uav2"].latest().pose.pose.position.x - targets["uav2"][0], WIND_OFFSET)
         for n in ("uav0", "uav1"):
             self.assertLess(distance(vehicles[n].latest(), targets[n]), ARRIVAL_TOLERANCE, n)
-        # A hostile wind is rejected by the vehicle, and counted.
+        # A hostile wind, and a wrench beyond the limits, are rejected by their vehicle, and counted.
         message.vector.x = 1e300
         wind.publish(message)
         self.assertTrue(wait_until(lambda: self.diagnostics_value("rejected disturbances") == "1", 20.0))
+        wrench = rospy.Publisher("/uav0/external_wrench", WrenchStamped, queue_size=10, latch=True)
+        self.assertTrue(wait_until(lambda: wrench.get_num_connections() > 0, STARTUP_TIMEOUT))
+        hostile = WrenchStamped()
+        hostile.wrench.force.z = 1e9
+        wrench.publish(hostile)
+        self.assertTrue(wait_until(lambda: self.diagnostics_value("rejected disturbances") == "2", 20.0))
 
         # uav0 by cmd_vel (the heading frame: forward is +x at yaw 0), uav1 by
         # attitude_target (a roll: it drifts towards -y), at the same time.
@@ -348,8 +354,18 @@ class SwarmTest(unittest.TestCase):
         self.assertLess(vehicles["uav1"].latest().pose.pose.position.y, targets["uav1"][1] - 0.1)
         self.assertGreater(vehicles["uav0"].latest().pose.pose.position.x, targets["uav0"][0] + 0.5)
         self.assertEqual(self.diagnostics_value("velocity inputs rejected"), "0")
+        self.assertEqual(self.diagnostics_value("attitude inputs rejected"), "0")
         self.assertNotEqual(self.diagnostics_value("velocity inputs accepted"), "0")
         self.assertNotEqual(self.diagnostics_value("attitude inputs accepted"), "0")
+
+        # A velocity in a frame the vehicle does not know: rejected and counted, nothing changes.
+        stamped = rospy.Publisher("/uav0/cmd_vel_stamped", TwistStamped, queue_size=10, latch=True)
+        self.assertTrue(wait_until(lambda: stamped.get_num_connections() > 0, STARTUP_TIMEOUT))
+        unknown = TwistStamped()
+        unknown.header.frame_id = "mars"
+        unknown.twist.linear.x = 1.0
+        stamped.publish(unknown)
+        self.assertTrue(wait_until(lambda: self.diagnostics_value("velocity inputs rejected") == "1", 20.0))
 
         # No more input: both fall back to holding (timeouts 0.5 s) and stop.
         self.assertTrue(vehicles["uav0"].wait_simulated(4.0, 60.0))
