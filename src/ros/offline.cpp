@@ -17,7 +17,6 @@
 #include "quadcopter_sim/ros/bag_sink.h"
 #include "quadcopter_sim/ros/bag_writer.h"
 #include "quadcopter_sim/ros/engine.h"
-#include "quadcopter_sim/ros/controller_node.h"
 #include "quadcopter_sim/ros/conversions.h"
 #include "quadcopter_sim/ros/output_schedule.h"
 #include "quadcopter_sim/rotation.h"
