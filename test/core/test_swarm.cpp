@@ -322,7 +322,7 @@ TEST(Swarm, ArmingOnRequestAndResetStandsTheVehicleAgain)
   // Disarmed: refused with the reason, and the vehicle stands.
   EXPECT_EQ(swarm.coupling().setSetpoint(0, target), SetpointStatus::kRejected);
   EXPECT_EQ(swarm.coupling().setPosition(0, target).reason,
-            "disarmed: arm before sending commands (arm_on_first_setpoint is off)");
+            "rejected: disarmed: arm before sending commands (arm_on_first_setpoint is off)");
   for (int k = 0; k < 500; ++k)
     swarm.step();
   EXPECT_EQ(swarm.vehicle(0).state().position, v.vehicle.initial_state.position);
