@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include <ros/forwards.h>
 #include <ros/ros.h>
 
 #include "quadcopter_sim/ros/lateness.h"
@@ -53,6 +54,7 @@ class RosPublisherSink : public OutputSink
   struct Publishers
   {
     ros::Publisher odom, imu, rotor_speeds, odometry_sensor;
+    ros::PublicationPtr odom_pub, imu_pub, rotor_speeds_pub, odometry_sensor_pub;  ///< EXPERIMENT
   };
   std::vector<VehicleDescription> vehicles_;
   std::vector<Publishers> publishers_;
