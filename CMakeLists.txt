@@ -127,6 +127,7 @@ add_library(${PROJECT_NAME}_ros
   src/ros/controller_node.cpp
   src/ros/controller_reconfigure.cpp
   src/ros/conversions.cpp
+  src/ros/direct_publisher.cpp
   src/ros/engine.cpp
   src/ros/external_clock_pacer.cpp
   src/ros/lockstep_pacer.cpp
@@ -275,6 +276,11 @@ if(CATKIN_ENABLE_TESTING)
       add_rostest(test/ros/${scenario}.test ARGS model:=${model} DEPENDENCIES test_node_behaviour)
     endforeach()
   endforeach()
+  # DirectPublisher against ros::Publisher, in one process (test/ros/test_direct_publisher.cpp).
+  add_executable(test_direct_publisher EXCLUDE_FROM_ALL test/ros/test_direct_publisher.cpp)
+  target_link_libraries(test_direct_publisher ${PROJECT_NAME}_ros ${catkin_LIBRARIES} ${GTEST_LIBRARIES})
+  add_dependencies(tests test_direct_publisher)
+  add_rostest(test/ros/direct_publisher.test DEPENDENCIES test_direct_publisher)
   add_executable(test_time_control EXCLUDE_FROM_ALL test/ros/test_time_control.cpp)
   target_link_libraries(test_time_control ${catkin_LIBRARIES} ${GTEST_LIBRARIES})
   add_dependencies(test_time_control ${PROJECT_NAME}_node ${${PROJECT_NAME}_EXPORTED_TARGETS})

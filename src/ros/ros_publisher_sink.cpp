@@ -2,12 +2,7 @@
 
 #include <utility>
 
-#include <typeinfo>
-
 #include <boost/make_shared.hpp>
-#include <ros/poll_manager.h>
-#include <ros/publication.h>
-#include <ros/topic_manager.h>
 #include <nav_msgs/Odometry.h>
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/Imu.h>
@@ -22,70 +17,21 @@ namespace quadcopter_sim
 {
 namespace ros_layer
 {
-namespace
-{
-/// EXPERIMENT: publishes through the publication found once at start instead of
-/// ros::Publisher::publish, which looks the publication up by name among every
-/// advertised topic for every message (O(topics)). Uses roscpp's installed but
-/// internal ros::Publication; falls back to the publisher when it has none.
-template <class M>
-void publishDirect(const ros::PublicationPtr& pub, const ros::Publisher& publisher, const boost::shared_ptr<M>& message)
-{
-  if (!pub || pub->isDropped())
-  {
-    publisher.publish(message);
-    return;
-  }
-  if (!pub->hasSubscribers() && !pub->isLatching())
-  {
-    pub->incrementSequence();
-    return;
-  }
-  bool serialize = false;
-  bool nocopy = false;
-  pub->getPublishTypes(serialize, nocopy, typeid(M));
-  ros::SerializedMessage m;
-  if (nocopy)
-  {
-    m.type_info = &typeid(M);
-    m.message = message;
-  }
-  if (serialize || pub->isLatching())
-  {
-    const ros::SerializedMessage bytes = ros::serialization::serializeMessage(*message);
-    m.buf = bytes.buf;
-    m.num_bytes = bytes.num_bytes;
-    m.message_start = bytes.message_start;
-  }
-  pub->publish(m);
-  if (serialize)
-    ros::PollManager::instance()->getPollSet().signal();
-}
-
-ros::PublicationPtr publicationOf(const ros::Publisher& publisher)
-{
-  return publisher ? ros::TopicManager::instance()->lookupPublication(publisher.getTopic()) : ros::PublicationPtr();
-}
-}  // namespace
-
 RosPublisherSink::RosPublisherSink(const std::vector<ros::NodeHandle>& vehicle_handles, const ros::NodeHandle& shared,
                                    std::vector<VehicleDescription> vehicles, const PublisherSinkOptions& options)
   : vehicles_(std::move(vehicles))
 {
   const int queue = options.queue_size;
+  publishers_.reserve(vehicle_handles.size());
   for (ros::NodeHandle nh : vehicle_handles)
   {
     Publishers p;
-    p.odom = nh.advertise<nav_msgs::Odometry>("odom", queue, true);
-    p.imu = nh.advertise<sensor_msgs::Imu>("imu", queue, true);
-    p.rotor_speeds = nh.advertise<RotorSpeeds>("rotor_speeds", queue, true);
+    p.odom = DirectPublisher(nh.advertise<nav_msgs::Odometry>("odom", queue, true));
+    p.imu = DirectPublisher(nh.advertise<sensor_msgs::Imu>("imu", queue, true));
+    p.rotor_speeds = DirectPublisher(nh.advertise<RotorSpeeds>("rotor_speeds", queue, true));
     if (options.odometry_sensor)
-      p.odometry_sensor = nh.advertise<nav_msgs::Odometry>("odometry_sensor/odom", queue, true);
-    p.odom_pub = publicationOf(p.odom);
-    p.imu_pub = publicationOf(p.imu);
-    p.rotor_speeds_pub = publicationOf(p.rotor_speeds);
-    p.odometry_sensor_pub = publicationOf(p.odometry_sensor);
-    publishers_.push_back(p);
+      p.odometry_sensor = DirectPublisher(nh.advertise<nav_msgs::Odometry>("odometry_sensor/odom", queue, true));
+    publishers_.push_back(std::move(p));
   }
   ros::NodeHandle nh(shared);
   // What tf2_ros::TransformBroadcaster advertises, with the outputs' queue length.
@@ -151,17 +97,17 @@ void RosPublisherSink::publish(const StepOutput& out)
     if (v.due.odom)
     {
       mark();
-      publishDirect(p.odom_pub, p.odom, boost::make_shared<nav_msgs::Odometry>(toOdometry(v.sample.state, out.stamp, d.world_frame, d.base_frame)));
+      p.odom.publish(boost::make_shared<nav_msgs::Odometry>(toOdometry(v.sample.state, out.stamp, d.world_frame, d.base_frame)));
     }
     if (v.due.imu)
     {
       mark();
-      publishDirect(p.imu_pub, p.imu, boost::make_shared<sensor_msgs::Imu>(toImu(v.sample.imu, *v.imu_model, out.stamp, d.base_frame)));
+      p.imu.publish(boost::make_shared<sensor_msgs::Imu>(toImu(v.sample.imu, *v.imu_model, out.stamp, d.base_frame)));
     }
     if (v.due.odometry_sensor && p.odometry_sensor)
     {
       mark();
-      publishDirect(p.odometry_sensor_pub, p.odometry_sensor, boost::make_shared<nav_msgs::Odometry>(
+      p.odometry_sensor.publish(boost::make_shared<nav_msgs::Odometry>(
           toOdometry(v.sample.odometry_sensor, *v.odometry_model, out.stamp, d.world_frame, d.base_frame)));
     }
     if (v.due.markers && markers_)
@@ -198,7 +144,7 @@ void RosPublisherSink::publish(const StepOutput& out)
     if (v.due.rotor_speeds)
     {
       mark();
-      publishDirect(publishers_[i].rotor_speeds_pub, publishers_[i].rotor_speeds,
+      publishers_[i].rotor_speeds.publish(
           boost::make_shared<RotorSpeeds>(toRotorSpeeds(v.sample.state.rotor_speeds, out.stamp, vehicles_[i].base_frame)));
     }
     if (marked + 2 > kMarks)

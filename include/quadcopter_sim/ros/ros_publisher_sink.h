@@ -11,6 +11,7 @@
 #include <ros/forwards.h>
 #include <ros/ros.h>
 
+#include "quadcopter_sim/ros/direct_publisher.h"
 #include "quadcopter_sim/ros/lateness.h"
 #include "quadcopter_sim/ros/output_sink.h"
 #include "quadcopter_sim/ros/threaded_sink.h"
@@ -53,8 +54,8 @@ class RosPublisherSink : public OutputSink
  private:
   struct Publishers
   {
-    ros::Publisher odom, imu, rotor_speeds, odometry_sensor;
-    ros::PublicationPtr odom_pub, imu_pub, rotor_speeds_pub, odometry_sensor_pub;  ///< EXPERIMENT
+    /// Per-vehicle topics (3 to 4 per vehicle): past roscpp's per-message lookup by name.
+    DirectPublisher odom, imu, rotor_speeds, odometry_sensor;
   };
   std::vector<VehicleDescription> vehicles_;
   std::vector<Publishers> publishers_;

@@ -1,0 +1,135 @@
+// DirectPublisher against ros::Publisher, in one process (so through roscpp's
+// intra-process links, the nodelets' path): a late subscriber of a latched topic gets
+// the last message once, a live subscriber of the same C++ type gets the message
+// itself (no copy), and the topic goes when the publisher goes. The inter-process
+// path (serialised, the poll thread woken) is checked by swarm_lockstep.test, whose
+// test process subscribes late to the latched topics of a swarm and a single node.
+#include <string>
+#include <vector>
+
+#include <boost/make_shared.hpp>
+#include <gtest/gtest.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+
+#include "quadcopter_sim/ros/direct_publisher.h"
+#include "ros_test_util.h"
+
+using quadcopter_sim::ros_layer::DirectPublisher;
+using quadcopter_sim_test::spinFor;
+using quadcopter_sim_test::waitFor;
+
+namespace
+{
+constexpr double kTimeout = 10.0;  ///< wall seconds for a message to arrive
+constexpr double kSettle = 0.3;    ///< wall seconds in which no further message may come
+
+boost::shared_ptr<nav_msgs::Odometry> odometry(double x)
+{
+  auto m = boost::make_shared<nav_msgs::Odometry>();
+  m->header.frame_id = "world";
+  m->pose.pose.position.x = x;
+  m->pose.pose.orientation.w = 1.0;
+  return m;
+}
+
+bool advertised(const std::string& topic)
+{
+  std::vector<std::string> topics;
+  ros::this_node::getAdvertisedTopics(topics);
+  for (const auto& t : topics)
+    if (t == topic)
+      return true;
+  return false;
+}
+
+struct Received
+{
+  std::vector<nav_msgs::Odometry::ConstPtr> messages;
+  void add(const nav_msgs::Odometry::ConstPtr& m) { messages.push_back(m); }
+};
+}  // namespace
+
+TEST(DirectPublisher, LateSubscriberOfALatchedTopicGetsTheLastMessageOnce)
+{
+  ros::NodeHandle nh("~");
+  DirectPublisher pub(nh.advertise<nav_msgs::Odometry>("latched", 10, true));
+  ASSERT_TRUE(pub.direct());
+  pub.publish(odometry(1.0));
+  pub.publish(odometry(2.0));
+  spinFor(kSettle);  // nobody listens yet
+
+  Received got;
+  ros::Subscriber sub = nh.subscribe("latched", 10, &Received::add, &got);
+  ASSERT_TRUE(waitFor([&] { return !got.messages.empty(); }, kTimeout)) << "no latched message";
+  spinFor(kSettle);
+  ASSERT_EQ(got.messages.size(), 1u);
+  EXPECT_EQ(got.messages[0]->pose.pose.position.x, 2.0);
+  EXPECT_EQ(got.messages[0]->header.frame_id, "world");
+}
+
+TEST(DirectPublisher, LateSubscriberGetsWhatRosPublisherWouldGive)
+{
+  ros::NodeHandle nh("~");
+  ros::Publisher plain = nh.advertise<nav_msgs::Odometry>("plain", 10, true);
+  DirectPublisher direct(nh.advertise<nav_msgs::Odometry>("direct", 10, true));
+  for (double x : { 3.0, 4.0, 5.0 })
+  {
+    plain.publish(odometry(x));
+    direct.publish(odometry(x));
+  }
+  spinFor(kSettle);
+  Received from_plain, from_direct;
+  ros::Subscriber a = nh.subscribe("plain", 10, &Received::add, &from_plain);
+  ros::Subscriber b = nh.subscribe("direct", 10, &Received::add, &from_direct);
+  ASSERT_TRUE(waitFor([&] { return !from_plain.messages.empty() && !from_direct.messages.empty(); }, kTimeout));
+  spinFor(kSettle);
+  ASSERT_EQ(from_direct.messages.size(), from_plain.messages.size());
+  EXPECT_EQ(from_direct.messages.back()->pose.pose.position.x, from_plain.messages.back()->pose.pose.position.x);
+}
+
+TEST(DirectPublisher, LiveSubscriberInTheProcessGetsTheMessageItself)
+{
+  ros::NodeHandle nh("~");
+  DirectPublisher pub(nh.advertise<nav_msgs::Odometry>("live", 10, false));
+  ASSERT_TRUE(pub.direct());
+  Received got;
+  ros::Subscriber sub = nh.subscribe("live", 10, &Received::add, &got);
+  ASSERT_TRUE(waitFor([&] { return pub.publisher().getNumSubscribers() > 0; }, kTimeout));
+  const auto sent = odometry(6.0);
+  pub.publish(sent);
+  ASSERT_TRUE(waitFor([&] { return !got.messages.empty(); }, kTimeout));
+  spinFor(kSettle);
+  ASSERT_EQ(got.messages.size(), 1u);
+  EXPECT_EQ(got.messages[0].get(), sent.get()) << "copied, not handed over";
+}
+
+TEST(DirectPublisher, TopicGoesWithThePublisher)
+{
+  ros::NodeHandle nh("~");
+  const std::string topic = nh.resolveName("going");
+  {
+    DirectPublisher pub(nh.advertise<nav_msgs::Odometry>("going", 10, true));
+    pub.publish(odometry(7.0));
+    EXPECT_TRUE(advertised(topic));
+    DirectPublisher moved(std::move(pub));
+    EXPECT_TRUE(moved.direct());
+    EXPECT_FALSE(pub.direct());  // NOLINT(bugprone-use-after-move): moved-from state
+  }
+  EXPECT_FALSE(advertised(topic)) << "the publication outlived its publisher";
+}
+
+TEST(DirectPublisher, InvalidPublisherPublishesNothing)
+{
+  DirectPublisher none;
+  EXPECT_FALSE(none);
+  EXPECT_FALSE(none.direct());
+}
+
+int main(int argc, char** argv)
+{
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_direct_publisher");
+  ros::NodeHandle nh;
+  return RUN_ALL_TESTS();
+}
