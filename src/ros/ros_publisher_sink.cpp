@@ -22,15 +22,16 @@ RosPublisherSink::RosPublisherSink(const std::vector<ros::NodeHandle>& vehicle_h
   : vehicles_(std::move(vehicles))
 {
   const int queue = options.queue_size;
+  publishers_.reserve(vehicle_handles.size());
   for (ros::NodeHandle nh : vehicle_handles)
   {
     Publishers p;
-    p.odom = nh.advertise<nav_msgs::Odometry>("odom", queue, true);
-    p.imu = nh.advertise<sensor_msgs::Imu>("imu", queue, true);
-    p.rotor_speeds = nh.advertise<RotorSpeeds>("rotor_speeds", queue, true);
+    p.odom = DirectPublisher(nh.advertise<nav_msgs::Odometry>("odom", queue, true));
+    p.imu = DirectPublisher(nh.advertise<sensor_msgs::Imu>("imu", queue, true));
+    p.rotor_speeds = DirectPublisher(nh.advertise<RotorSpeeds>("rotor_speeds", queue, true));
     if (options.odometry_sensor)
-      p.odometry_sensor = nh.advertise<nav_msgs::Odometry>("odometry_sensor/odom", queue, true);
-    publishers_.push_back(p);
+      p.odometry_sensor = DirectPublisher(nh.advertise<nav_msgs::Odometry>("odometry_sensor/odom", queue, true));
+    publishers_.push_back(std::move(p));
   }
   ros::NodeHandle nh(shared);
   // What tf2_ros::TransformBroadcaster advertises, with the outputs' queue length.

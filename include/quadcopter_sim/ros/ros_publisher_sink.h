@@ -8,8 +8,10 @@
 #include <string>
 #include <vector>
 
+#include <ros/forwards.h>
 #include <ros/ros.h>
 
+#include "quadcopter_sim/ros/direct_publisher.h"
 #include "quadcopter_sim/ros/lateness.h"
 #include "quadcopter_sim/ros/output_sink.h"
 #include "quadcopter_sim/ros/threaded_sink.h"
@@ -52,7 +54,8 @@ class RosPublisherSink : public OutputSink
  private:
   struct Publishers
   {
-    ros::Publisher odom, imu, rotor_speeds, odometry_sensor;
+    /// Per-vehicle topics (3 to 4 per vehicle): past roscpp's per-message lookup by name.
+    DirectPublisher odom, imu, rotor_speeds, odometry_sensor;
   };
   std::vector<VehicleDescription> vehicles_;
   std::vector<Publishers> publishers_;
