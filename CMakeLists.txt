@@ -357,7 +357,7 @@ if(CATKIN_ENABLE_TESTING)
   endforeach()
   foreach(scenario real_time nodelet crash push bad_parameters fleet levels)
   # swarm_mixed_lockstep.test (lockstep with in-process controllers) is not in the suite: it failed
-  # 3 of 6 runs (a setpoint to the second swarm process not taken; cause not found). Run it by hand:
+  # 4 of 7 runs (a setpoint to the second swarm process not taken; cause not found). Run it by hand:
   #   rostest quadcopter_sim swarm_mixed_lockstep.test
     add_rostest(test/ros/swarm_${scenario}.test DEPENDENCIES ${PROJECT_NAME}_swarm ${PROJECT_NAME}_nodelets)
   endforeach()
