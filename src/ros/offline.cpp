@@ -241,26 +241,12 @@ std::vector<VehicleDescription> swarmDescriptions(const SwarmConfig& config, con
     VehicleDescription d;
     d.ns = swarmVehicleNamespace(options.ns, v.name);
     d.world_frame = v.simulator.world_frame;
-    d.base_frame = v.name + "/" + v.simulator.base_frame;
+    d.base_frame = swarmBaseFrame(v);
     d.marker_ns = v.name;
     d.params = v.simulator.params;
     result.push_back(d);
   }
   return result;
-}
-
-/// The core's swarm as the swarm node sets it up, without the command watchdog (the
-/// commands are the schedule, as for one vehicle offline).
-std::vector<SwarmVehicleSetup> offlineSetups(const SwarmConfig& config)
-{
-  std::vector<SwarmVehicleSetup> setups;
-  for (const SwarmVehicleConfig& v : config.vehicles)
-  {
-    setups.push_back(toSwarmVehicleSetup(v));
-    setups.back().vehicle = vehicleConfig(v.simulator, true);
-    setups.back().vehicle.base_frame = v.name + "/" + v.simulator.base_frame;
-  }
-  return setups;
 }
 
 /// The swarm's step hook: the coupling around every step.
@@ -282,7 +268,7 @@ OfflineSummary simulateSwarm(const SwarmConfig& config, const std::vector<SwarmI
     if (input.vehicle >= config.vehicles.size())
       throw std::invalid_argument("an input for vehicle #" + std::to_string(input.vehicle) + " of a swarm of " +
                                   std::to_string(config.vehicles.size()));
-  const std::vector<SwarmVehicleSetup> setups = offlineSetups(config);
+  const std::vector<SwarmVehicleSetup> setups = toSwarmVehicleSetups(config, true);
   SwarmCoupling coupling(setups, config.contacts);
   CouplingHook hook(&coupling);
   Engine engine(makeVehicles(setups), swarmDescriptions(config, options), EngineOptions());

@@ -472,12 +472,26 @@ std::vector<std::string> unknownSwarmKeys(const XmlRpcValue& tree, const std::st
   return keys;
 }
 
-SwarmVehicleSetup toSwarmVehicleSetup(const SwarmVehicleConfig& vehicle)
+std::string swarmBaseFrame(const SwarmVehicleConfig& vehicle)
+{
+  return vehicle.name + "/" + vehicle.simulator.base_frame;
+}
+
+std::vector<SwarmVehicleSetup> toSwarmVehicleSetups(const SwarmConfig& config, bool offline)
+{
+  std::vector<SwarmVehicleSetup> setups;
+  for (const SwarmVehicleConfig& v : config.vehicles)
+    setups.push_back(toSwarmVehicleSetup(v, offline));
+  return setups;
+}
+
+SwarmVehicleSetup toSwarmVehicleSetup(const SwarmVehicleConfig& vehicle, bool offline)
 {
   SwarmVehicleSetup setup;
   setup.name = vehicle.name;
   // As the single node builds its vehicle, so that the two agree bit for bit.
-  setup.vehicle = vehicleConfig(vehicle.simulator, vehicle.simulator.lockstep);
+  setup.vehicle = vehicleConfig(vehicle.simulator, vehicle.simulator.lockstep || offline);
+  setup.vehicle.base_frame = swarmBaseFrame(vehicle);  // one tf tree: the vehicle's frame under its name
   setup.controller_enabled = vehicle.controller_enabled;
   setup.gains = vehicle.gains;
   setup.flight = vehicle.flight;

@@ -33,17 +33,6 @@ SwarmConfig loadOrThrow(const ros::NodeHandle& private_nh)
   return config;
 }
 
-std::vector<SwarmVehicleSetup> setupsOf(const SwarmConfig& config)
-{
-  std::vector<SwarmVehicleSetup> setups;
-  for (const SwarmVehicleConfig& v : config.vehicles)
-  {
-    setups.push_back(toSwarmVehicleSetup(v));
-    // One tf tree: the vehicle's frame under its name.
-    setups.back().vehicle.base_frame = v.name + "/" + v.simulator.base_frame;
-  }
-  return setups;
-}
 }  // namespace
 
 SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_nh)
@@ -51,7 +40,7 @@ SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_n
   , private_nh_(private_nh)
   , config_(loadOrThrow(private_nh))
   , timing_(config_.vehicles.front().simulator)
-  , setups_(setupsOf(config_))
+  , setups_(toSwarmVehicleSetups(config_))
   , coupling_(setups_, config_.contacts)
 {
   std::vector<VehicleDescription> descriptions;

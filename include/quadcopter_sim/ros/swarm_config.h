@@ -71,8 +71,15 @@ std::vector<std::string> unknownSwarmKeys(const XmlRpc::XmlRpcValue& tree, const
 /// in `top` replaces what `base` has.
 XmlRpc::XmlRpcValue overlayParameters(const XmlRpc::XmlRpcValue& base, const XmlRpc::XmlRpcValue& top);
 
-/// The core's description of one vehicle of the config.
-SwarmVehicleSetup toSwarmVehicleSetup(const SwarmVehicleConfig& vehicle);
+/// The vehicle's frame in the swarm's one tf tree: <name>/<base_frame>.
+std::string swarmBaseFrame(const SwarmVehicleConfig& vehicle);
+
+/// The core's description of one vehicle of the config, its frame swarmBaseFrame().
+/// `offline`: the command watchdog off whatever the time mode (the commands are the
+/// schedule, as in lockstep).
+SwarmVehicleSetup toSwarmVehicleSetup(const SwarmVehicleConfig& vehicle, bool offline = false);
+/// toSwarmVehicleSetup() of every vehicle, in order.
+std::vector<SwarmVehicleSetup> toSwarmVehicleSetups(const SwarmConfig& config, bool offline = false);
 
 }  // namespace ros_layer
 }  // namespace quadcopter_sim
