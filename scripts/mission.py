@@ -231,11 +231,12 @@ def main():
     except MissionFailed as failure:
         line, final_error, ok = "mission: FAILED: %s" % failure, -1.0, False
     print(line, flush=True)
-    rospy.set_param("~final_error", final_error)
-    rospy.set_param("~result", "success" if ok else "failure")
+    # The file before ~result, so that who sees ~result finds it written.
     if summary_file:
         with open(summary_file, "w") as f:
             f.write(line + "\n")
+    rospy.set_param("~final_error", final_error)
+    rospy.set_param("~result", "success" if ok else "failure")
     return 0 if ok else 1
 
 

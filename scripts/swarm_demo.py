@@ -42,6 +42,7 @@ Sets ~result ("success" or "failure") and, once the formation was reached,
 """
 import json
 import math
+import os
 import sys
 import threading
 import time
@@ -300,15 +301,23 @@ def main():
     except MissionFailed as failure:
         text, ok = "swarm demo: FAILED: %s" % failure, False
     print(text, flush=True)
-    rospy.set_param("~result", "success" if ok else "failure")
+    # The files first, each written whole (a reader never sees a part of one), and the
+    # ~result parameter last: who sees ~result finds the files complete.
     if summary_file:
-        with open(summary_file, "w") as f:
-            f.write(text + "\n")
+        write_whole(summary_file, text + "\n")
     if results_file:
         mission.results["result"] = "success" if ok else "failure"
-        with open(results_file, "w") as f:
-            json.dump(mission.results, f, indent=1)
+        write_whole(results_file, json.dumps(mission.results, indent=1))
+    rospy.set_param("~result", "success" if ok else "failure")
     return 0 if ok else 1
+
+
+def write_whole(path, text):
+    """Writes text to path atomically: into a file beside it, then renamed over it."""
+    part = "%s.part%d" % (path, os.getpid())
+    with open(part, "w") as f:
+        f.write(text)
+    os.replace(part, path)
 
 
 if __name__ == "__main__":

@@ -51,7 +51,8 @@ class SwarmDemo(unittest.TestCase):
         results_path = rospy.get_param("~results")
         result = "/swarm_demo/result"
         self.assertTrue(wait_until(lambda: rospy.has_param(result), MISSION_TIMEOUT), "the mission did not end")
-        self.assertTrue(wait_until(lambda: os.path.isfile(results_path), 10.0), "no results file")
+        # The demo writes its results file whole before it sets the result parameter.
+        self.assertTrue(os.path.isfile(results_path), "no results file " + results_path)
         with open(results_path) as f:
             results = json.load(f)
         self.assertEqual(rospy.get_param(result), "success", json.dumps(results))
