@@ -21,6 +21,10 @@ grid:
 # Per-vehicle values of ANY vehicle key (those of config/default.yaml, and controller/...),
 # laid over the shared ones key by key. A bad value stops the node naming the vehicle
 # and this key, e.g. /swarm/overrides/uav2/mass. Optional; default none.
+# The random generators: a vehicle without a seed of its own (overrides/<name>/seed)
+# gets the shared seed plus its index in the fleet's list (uav0: seed, uav1: seed + 1,
+# ..., the same in every process of a fleet), so no two vehicles share their noise; a
+# single node given that seed draws the same samples.
 overrides: {}
 #overrides:
 #  uav2: {mass: 0.6, initial_rpy: [0.0, 0.0, 1.57]}

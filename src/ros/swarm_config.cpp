@@ -398,6 +398,11 @@ std::vector<ConfigProblem> loadSwarmConfig(const XmlRpcValue& tree, const std::s
                             [&p](const ConfigProblem& q) { return sameProblem(p, q); }))
         problems.push_back({ p.key, "vehicle " + name + ": " + p.reason + " (with this vehicle's overrides)" });
     }
+    // Each vehicle its own random sequences: the shared seed plus the vehicle's index in
+    // the fleet (the same in every process of a fleet), unless the vehicle sets a seed of
+    // its own. The same noise on every vehicle would be one error seen N times.
+    if (own == nullptr || findParameter(*own, "seed") == nullptr)
+      vehicle.simulator.seed = fleetSeed(vehicle.simulator.seed, i);
     if (selected)
       c.vehicles.push_back(vehicle);
   }
@@ -475,6 +480,13 @@ std::vector<std::string> unknownSwarmKeys(const XmlRpcValue& tree, const std::st
 std::string swarmBaseFrame(const SwarmVehicleConfig& vehicle)
 {
   return vehicle.name + "/" + vehicle.simulator.base_frame;
+}
+
+std::uint64_t fleetSeed(std::uint64_t shared_seed, std::size_t index)
+{
+  // The seed's range, [0, 2^53] (a double holds every whole number in it), wrapped.
+  constexpr std::uint64_t kSeeds = (std::uint64_t{ 1 } << 53) + 1;
+  return (shared_seed % kSeeds + static_cast<std::uint64_t>(index) % kSeeds) % kSeeds;
 }
 
 std::vector<SwarmVehicleSetup> toSwarmVehicleSetups(const SwarmConfig& config, bool offline)

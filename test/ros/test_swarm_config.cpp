@@ -247,6 +247,30 @@ TEST(SwarmConfig, SelectSplitsTheFleetByIndexAndByPrefix)
   EXPECT_EQ(config.vehicles[2].name, "uav11");
 }
 
+TEST(SwarmConfig, EachVehicleHasItsOwnSeedFromItsFleetIndexUnlessItSetsOne)
+{
+  SwarmConfig config;
+  ASSERT_TRUE(loadSwarmConfig(shipped("{seed: 40, grid: {count: 5}, overrides: {uav3: {seed: 7}}}"), kNs, &config)
+                  .empty());
+  ASSERT_EQ(config.vehicles.size(), 5u);
+  EXPECT_EQ(config.vehicles[0].simulator.seed, 40u);
+  EXPECT_EQ(config.vehicles[1].simulator.seed, 41u);
+  EXPECT_EQ(config.vehicles[2].simulator.seed, 42u);
+  EXPECT_EQ(config.vehicles[3].simulator.seed, 7u);  // its own
+  EXPECT_EQ(config.vehicles[4].simulator.seed, 44u);
+  // Another process of the fleet gives its vehicles the same seeds: the fleet's index.
+  ASSERT_TRUE(loadSwarmConfig(shipped("{seed: 40, grid: {count: 5}, select: {first: 3}}"), kNs, &config).empty());
+  ASSERT_EQ(config.vehicles.size(), 2u);
+  EXPECT_EQ(config.vehicles[0].simulator.seed, 43u);
+  EXPECT_EQ(config.vehicles[1].simulator.seed, 44u);
+  // The top of the seed's range wraps to its bottom.
+  ASSERT_TRUE(loadSwarmConfig(shipped("{seed: 9007199254740991, grid: {count: 3}}"), kNs, &config).empty());
+  EXPECT_EQ(config.vehicles[1].simulator.seed, 9007199254740992u);
+  EXPECT_EQ(config.vehicles[2].simulator.seed, 0u);
+  EXPECT_EQ(fleetSeed(9007199254740992u, 1), 0u);
+  EXPECT_EQ(fleetSeed(0, 0), 0u);
+}
+
 TEST(SwarmConfig, UnknownKeysAreFoundInTheSwarmAndInOverrides)
 {
   const auto unknown = unknownSwarmKeys(shipped("{grid: {colums: 3}, overrides: {uav1: {mas: 1}}}"), kNs);

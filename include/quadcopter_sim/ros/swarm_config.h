@@ -7,6 +7,7 @@
 //   grid/count, grid/spacing, grid/columns, grid/origin, grid/name_prefix
 //                                        N vehicles <prefix>0..<prefix>N-1 on a grid
 //   overrides/<name>/<any vehicle key>   per-vehicle values over the shared ones
+//                                        (seed: by default the shared seed + fleet index)
 //   controller/enabled, controller/rate, controller/<keys of config/controller.yaml>
 //   contacts/enabled, contacts/radius, contacts/response
 //   select/first, select/count, select/name_prefix   the vehicles this process owns
@@ -18,6 +19,7 @@
 // resolved key the bad value came from.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -70,6 +72,11 @@ std::vector<std::string> unknownSwarmKeys(const XmlRpc::XmlRpcValue& tree, const
 /// `top` laid over `base`: maps are merged key by key (recursively), anything else
 /// in `top` replaces what `base` has.
 XmlRpc::XmlRpcValue overlayParameters(const XmlRpc::XmlRpcValue& base, const XmlRpc::XmlRpcValue& top);
+
+/// The seed of the vehicle at `index` in the fleet's list when it does not set its own
+/// (overrides/<name>/seed): the shared `seed` plus the index, within the seed's range
+/// [0, 2^53] (wrapped). A single node given this seed draws the same samples.
+std::uint64_t fleetSeed(std::uint64_t shared_seed, std::size_t index);
 
 /// The vehicle's frame in the swarm's one tf tree: <name>/<base_frame>.
 std::string swarmBaseFrame(const SwarmVehicleConfig& vehicle);
