@@ -311,6 +311,9 @@ if(CATKIN_ENABLE_TESTING)
       add_rostest(test/ros/${scenario}.test ARGS model:=${model} DEPENDENCIES ${PROJECT_NAME}_node)
     endforeach()
   endforeach()
+  # The same suspension at factor 2 on the wall clock: the stamps stay increasing (the
+  # pacer's rule, not the model's: one model).
+  add_rostest(test/ros/time_suspended_fast.test DEPENDENCIES ${PROJECT_NAME}_node)
   add_executable(test_lockstep_offline EXCLUDE_FROM_ALL test/ros/test_lockstep_offline.cpp)
   target_compile_definitions(test_lockstep_offline PRIVATE
     QUADCOPTER_SIM_OFFLINE_BINARY="$<TARGET_FILE:${PROJECT_NAME}_offline_tool>")

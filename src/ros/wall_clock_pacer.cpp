@@ -31,6 +31,21 @@ WallClockPacer::WallClockPacer(double time_step, double real_time_factor, double
 {
 }
 
+namespace
+{
+/// Ties the stamps to ROS time again: the step at simulated `time` gets the stamp
+/// ros::Time::now(), unless that would move the stamps back. Stamps never go back: at
+/// a factor above 1 they run ahead of ROS time, and re-tying them to it would jump
+/// them back by all they gained (a tf listener drops a transform older than the one it
+/// has; a bag's order breaks). Then they stay where they are, still ahead.
+void retieStamps(Engine& engine, double time)
+{
+  const ros::Time tied = stampAt(ros::Time::now(), -time);
+  if (tied > engine.origin())
+    engine.setOrigin(tied);
+}
+}  // namespace
+
 std::uint64_t WallClockPacer::stamp(const EngineInput& input, std::uint64_t open)
 {
   (void)input;
@@ -62,8 +77,8 @@ InputResult WallClockPacer::setRealTimeFactor(Engine& engine, double factor)
   engine.queue().locked([&] { schedule_.setRealTimeFactor(effective, engine.steps()); });
   if (!clock_source_)
   {
-    // Stamps follow ROS time: keep the current step's stamp where it is now.
-    engine.setOrigin(stampAt(ros::Time::now(), -engine.time()));
+    // Stamps follow ROS time: the current step's stamp becomes now (never earlier).
+    retieStamps(engine, engine.time());
   }
   factor_ = factor;
   engine.log(0).info("real-time factor %g%s", factor, factor > 0.0 ? "" : " (as fast as possible without losing messages)");
@@ -119,9 +134,8 @@ void WallClockPacer::run(Engine& engine, const std::atomic<bool>& running)
       ++engine.counters().schedule_resets;
       if (!clock_source_)
       {
-        // Stamps follow ROS time: the target's stamp becomes now.
-        const double target_time = engine.time() + static_cast<double>(target - done) * engine.timeStep();
-        engine.setOrigin(stampAt(ros::Time::now(), -target_time));
+        // Stamps follow ROS time: the target's stamp becomes now (never earlier).
+        retieStamps(engine, engine.time() + static_cast<double>(target - done) * engine.timeStep());
       }
       if (!warned_)
       {

@@ -8,10 +8,12 @@
 - suspended: the node process is stopped for 1 s (SIGSTOP) and continued: it skips
   ahead instead of running a burst of steps, says so once, counts it, and its
   stamps track the wall clock again.
+- suspended_fast: the same at real_time_factor 2 without /clock: the stamps, ahead of
+  ROS time, are not tied back to it (they would jump back); they stay increasing.
 - clock_jump: an external /clock jumps backwards: the node follows it, keeps
   running, counts the jump.
 Selected with the private parameter ~case; each case is its own JUnit test case
-(test_lossless, test_suspended, test_clock_jump). Every wait has a wall-clock deadline.
+(test_lossless, test_suspended, test_suspended_fast, test_clock_jump). Every wait has a wall-clock deadline.
 """
 import os
 import signal
@@ -144,6 +146,34 @@ class TimeFaults(unittest.TestCase):
         # (The first messages can include the latched one from before the connection.)
         stamps = [s for _, s in odom[20:]]
         self.assertEqual(stamps, sorted(stamps))
+
+    def test_suspended_fast(self):
+        """At real_time_factor 2 on the wall clock (no /clock) the stamps run ahead of ROS
+        time; a schedule reset after a suspension must not tie them back to it (they
+        would jump back by all they gained): they stay strictly increasing, on the odom
+        period."""
+        diagnostics = Diagnostics()
+        odom = []
+        rospy.Subscriber(NS + "/odom", Odometry, lambda m: odom.append((time.time(), m.header.stamp.to_sec())),
+                         queue_size=10000)
+        # 2 s of wall time at factor 2: the stamps are about 2 s ahead of ROS time.
+        self.assertTrue(wait_until(lambda: len(odom) > 400 and diagnostics.get("schedule resets") is not None, 30.0))
+        self.assertGreater(odom[-1][1] - odom[-1][0], 1.0, "the stamps do not run ahead at factor 2")
+        resets = diagnostics.get("schedule resets")
+        pid = node_pid(NS + "/sim")
+        os.kill(pid, signal.SIGSTOP)
+        time.sleep(1.0)  # the fault itself: 1 s suspended (not a wait for something)
+        resumed = time.time()
+        os.kill(pid, signal.SIGCONT)
+        self.assertTrue(wait_until(lambda: odom and odom[-1][0] > resumed + 1.0, 10.0))
+        self.assertTrue(wait_until(lambda: diagnostics.get("schedule resets") > resets, 5.0),
+                        "the schedule reset was not counted")
+        # (The first messages can include the latched one from before the connection.)
+        stamps = [s for _, s in odom[20:]]
+        steps = [b - a for a, b in zip(stamps, stamps[1:])]
+        self.assertGreater(min(steps), 0.0, "the stamps went back by %.3f s" % -min(steps))
+        for step in steps:  # on the period; a message lost on the way would be a whole multiple
+            self.assertAlmostEqual(step / 0.01, round(step / 0.01), delta=1e-3)
 
     def test_clock_jump(self):
         diagnostics = Diagnostics()
