@@ -4,7 +4,9 @@
 For each count N: starts a master and one swarm of N vehicles on a 2 m grid, in real
 time at physics 1 kHz, odom 100 Hz, imu 200 Hz, tf 100 Hz, every vehicle flying with
 its in-process controller (each is sent a hover setpoint 1.5 m above its start, so
-every controller runs). After a warm-up it reads the swarm's /diagnostics twice,
+every controller runs). The window opens only once the swarm's /diagnostics count
+every controller armed with its setpoint taken, and a count whose vehicles are not
+all still armed at its end is an error, not a figure. After a warm-up it reads the swarm's /diagnostics twice,
 `--duration` wall seconds apart, and the process's CPU time (/proc/<pid>/stat) over the
 same window. A count keeps real time when the swarm (so every vehicle: they step
 together) achieves at least 99 % of its physics rate with no schedule reset.
@@ -79,6 +81,12 @@ def load(namespace, count):
         rosparam.set_param_raw(namespace + "/" + key, value)
 
 
+def flying(values):
+    """Vehicles whose in-process controller took a setpoint and is armed, by the swarm's
+    own diagnostics (armed controllers, bounded by the setpoints it accepted)."""
+    return min(int(float(values["armed controllers"])), int(float(values["position inputs accepted"])))
+
+
 def measure(count, duration, diagnostics, binary=None, profile=None):
     load("/swarm", count)
     if not binary:
@@ -102,7 +110,15 @@ def measure(count, duration, diagnostics, binary=None, profile=None):
             m.pose.orientation.w = 1.0
             p.publish(m)
             publishers.append(p)
-        time.sleep(8.0)  # warm-up: setpoints delivered, take-off begun
+        # Warm-up: every vehicle flying before the window opens: each controller has taken
+        # its setpoint and armed (the swarm's diagnostics count both), then take-off begun.
+        deadline = time.monotonic() + 60.0 + count / 20.0
+        while time.monotonic() < deadline and flying(diagnostics.get()[1]) < count:
+            time.sleep(0.5)
+        if flying(diagnostics.get()[1]) < count:
+            raise RuntimeError("only %d of %d vehicles took their setpoint and armed" %
+                               (flying(diagnostics.get()[1]), count))
+        time.sleep(3.0)
         t0, d0 = diagnostics.get()
         c0 = cpu_seconds(process.pid)
         load0 = os.getloadavg()[0]
@@ -115,6 +131,8 @@ def measure(count, duration, diagnostics, binary=None, profile=None):
         t1, d1 = diagnostics.get()
         c1 = cpu_seconds(process.pid)
         load1 = os.getloadavg()[0]
+        if flying(d1) < count:  # e.g. a controller that timed out and landed in the window
+            raise RuntimeError("only %d of %d vehicles still flying at the end of the window" % (flying(d1), count))
     finally:
         for p in publishers:
             p.unregister()
@@ -156,7 +174,14 @@ def main():
         kept, lost = [], []
         for count in args.counts:
             diagnostics.latest = None
-            rate, resets, cpu, load_avg = measure(count, args.duration, diagnostics, args.binary, args.profile)
+            try:
+                rate, resets, cpu, load_avg = measure(count, args.duration, diagnostics, args.binary, args.profile)
+            except RuntimeError as error:  # not flying, or not up: no figure for this count
+                lost.append(count)
+                print("%8d  not measured: %s" % (count, error))
+                sys.stdout.flush()
+                time.sleep(2.0)
+                continue
             ok = rate >= 0.99 * PHYSICS_RATE and resets == 0
             (kept if ok else lost).append(count)
             print("%8d  %17.1f  %15d  %17.1f  %22.1f  %4.1f  %s" %
