@@ -96,6 +96,57 @@ class Recorder:
         return None
 
 
+class Diagnostics:
+    """Every swarm node's latest status on /diagnostics, from one subscriber kept for the
+    whole test. Not a fresh wait_for_message per look: with two swarm processes
+    publishing at the same period, the one that publishes a few ms after the other
+    falls into the gap while a new subscriber connects, every period, and is never
+    seen."""
+
+    def __init__(self):
+        self.condition = threading.Condition()
+        self.latest = {}  # status name -> (count of messages so far, the latest status)
+        self.count = 0
+        self.subscriber = rospy.Subscriber("/diagnostics", DiagnosticArray, self._on, queue_size=100)
+
+    def _on(self, message):
+        with self.condition:
+            self.count += 1
+            for status in message.status:
+                self.latest[status.name] = (self.count, status)
+            self.condition.notify_all()
+
+    def next_status(self, node, timeout):
+        """The first status published after this call (of the node `node`, a status
+        named "<node>: ...", when given), or None after `timeout` s of wall time."""
+
+        def fresh(after):
+            found = [(n, s) for name, (n, s) in self.latest.items()
+                     if n > after and (node is None or name.startswith(node + ":"))]
+            return max(found, key=lambda f: f[0])[1] if found else None
+
+        deadline = time.monotonic() + timeout
+        with self.condition:
+            after = self.count
+            while fresh(after) is None and not rospy.is_shutdown():
+                left = deadline - time.monotonic()
+                if left <= 0.0:
+                    return None
+                self.condition.wait(min(left, 0.1))
+            return fresh(after)
+
+
+_diagnostics = None
+
+
+def diagnostics():
+    """The test's one Diagnostics (made at the first use)."""
+    global _diagnostics
+    if _diagnostics is None:
+        _diagnostics = Diagnostics()
+    return _diagnostics
+
+
 def odom_numbers(m):
     p, q, v, w = m.pose.pose.position, m.pose.pose.orientation, m.twist.twist.linear, m.twist.twist.angular
     return (p.x, p.y, p.z, q.x, q.y, q.z, q.w, v.x, v.y, v.z, w.x, w.y, w.z)
@@ -229,15 +280,13 @@ class SwarmTest(unittest.TestCase):
         return a, b, contacts
 
     def diagnostics_value(self, key, node=None):
-        """`key` of the latest /diagnostics message (of the swarm node `node`, e.g.
+        """`key` of the next /diagnostics message (of the swarm node `node`, e.g.
         "swarm_a", when given), or None."""
-        message = rospy.wait_for_message("/diagnostics", DiagnosticArray, 10.0)
-        for status in message.status:
-            if node is not None and not status.name.startswith(node + ":"):
-                continue
-            for kv in status.values:
-                if kv.key == key:
-                    return kv.value
+        status = diagnostics().next_status(node, 10.0)
+        self.assertIsNotNone(status, "no /diagnostics%s for 10 s" % ("" if node is None else " of " + node))
+        for kv in status.values:
+            if kv.key == key:
+                return kv.value
         return None
 
     def test_crash(self):
