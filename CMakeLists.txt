@@ -145,6 +145,7 @@ add_library(${PROJECT_NAME}_ros
   src/ros/simulator_reconfigure.cpp
   src/ros/simulator_services.cpp
   src/ros/swarm_config.cpp
+  src/ros/swarm_inputs.cpp
   src/ros/swarm_node.cpp
   src/ros/threaded_sink.cpp
   src/ros/wall_clock_pacer.cpp

@@ -12,13 +12,19 @@
 #include <rosbag/view.h>
 
 #include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/Twist.h>
+#include <geometry_msgs/TwistStamped.h>
+#include <geometry_msgs/Vector3Stamped.h>
+#include <geometry_msgs/WrenchStamped.h>
 
+#include "quadcopter_sim/AttitudeTarget.h"
 #include "quadcopter_sim/RotorSpeeds.h"
 #include "quadcopter_sim/ros/bag_sink.h"
 #include "quadcopter_sim/ros/bag_writer.h"
 #include "quadcopter_sim/ros/engine.h"
 #include "quadcopter_sim/ros/conversions.h"
 #include "quadcopter_sim/ros/output_schedule.h"
+#include "quadcopter_sim/ros/swarm_inputs.h"
 #include "quadcopter_sim/rotation.h"
 #include "quadcopter_sim/swarm.h"
 #include "quadcopter_sim/vehicle.h"
@@ -265,11 +271,18 @@ OfflineSummary simulateSwarm(const SwarmConfig& config, const std::vector<SwarmI
                              const OfflineOptions& options, BagSink* sink)
 {
   for (const SwarmInput& input : inputs)
+  {
     if (input.vehicle >= config.vehicles.size())
       throw std::invalid_argument("an input for vehicle #" + std::to_string(input.vehicle) + " of a swarm of " +
                                   std::to_string(config.vehicles.size()));
+    if ((input.kind == SwarmInput::Kind::kController && !input.controller) ||
+        (input.kind == SwarmInput::Kind::kDisturbance && !input.disturbance))
+      throw std::invalid_argument("an input of vehicle #" + std::to_string(input.vehicle) + " on " +
+                                  topicName(input.topic) + " without its decoded message");
+  }
   const std::vector<SwarmVehicleSetup> setups = toSwarmVehicleSetups(config, true);
   SwarmCoupling coupling(setups, config.contacts);
+  const SwarmInputDecoder decoder(config, setups);
   CouplingHook hook(&coupling);
   Engine engine(makeVehicles(setups), swarmDescriptions(config, options), EngineOptions());
   engine.setStepHook(&hook);
@@ -278,34 +291,48 @@ OfflineSummary simulateSwarm(const SwarmConfig& config, const std::vector<SwarmI
   const std::uint64_t steps = stepsOf(options, engine.timeStep());
   OfflineSummary summary;
   runEngine(engine, inputs, steps, options,
-            [&engine, &coupling, &summary](const SwarmInput& input, std::uint64_t step)
+            [&engine, &coupling, &decoder, &summary](const SwarmInput& input, std::uint64_t step)
             {
               if (input.kind == SwarmInput::Kind::kCommand)
               {
                 queueCommand(engine, input.vehicle, input.rotor_speeds, step);
                 return;
               }
-              // As the swarm node applies a setpoint: on the physics thread, at its step.
+              // As the swarm node applies a message: on the physics thread, at its step,
+              // with the same functions (swarm_inputs.h).
               EngineInput call;
               call.vehicle = input.vehicle;
-              call.call = [&coupling, &summary, vehicle = input.vehicle, setpoint = input.setpoint](Engine& e)
-              {
-                const SetpointStatus status = coupling.setSetpoint(vehicle, setpoint);
-                if (status == SetpointStatus::kAccepted)
+              const std::size_t vehicle = input.vehicle;
+              if (input.kind == SwarmInput::Kind::kDisturbance)
+                call.call = [&summary, vehicle, topic = input.topic, disturbance = input.disturbance](Engine& e)
                 {
-                  ++summary.setpoints_applied;
-                  return;
+                  if (runDisturbance(e.vehicle(vehicle), e.log(vehicle), topic, disturbance).applied())
+                    ++summary.disturbances_applied;
+                };
+              else
+              {
+                ControllerInput controller = input.controller;
+                SwarmTopic topic = input.topic;
+                if (input.kind == SwarmInput::Kind::kSetpoint)
+                {
+                  controller = decoder.setpoint(vehicle, input.setpoint);
+                  topic = SwarmTopic::kSetpoint;
                 }
-                ++summary.setpoints_rejected;
-                if (e.log(vehicle).allow(NamedLog::kRejectedCommand, 1.0))
-                  e.log(vehicle).warn("setpoint %s", toString(status));
-              };
+                call.call = [&coupling, vehicle, topic, controller](Engine& e)
+                { runControllerInput(coupling, e.log(vehicle), vehicle, topic, controller); };
+              }
               engine.queue().push(std::move(call), [step](const EngineInput&, std::uint64_t) { return step; }, false);
             });
   summary.steps = steps;
   summary.messages = sink->messages();
   summary.vehicles = engine.size();
   addCommandCounters(engine, [&coupling](std::size_t i) { return !coupling.hasController(i); }, &summary);
+  summary.controllers = coupling.controllerCounters();
+  const auto position = static_cast<std::size_t>(CommandLevel::kPosition);
+  summary.setpoints_applied = summary.controllers.accepted[position] + summary.controllers.clamped[position];
+  summary.setpoints_rejected = summary.controllers.rejected[position];
+  for (std::size_t i = 0; i < engine.size(); ++i)
+    summary.disturbances_rejected += engine.vehicle(i).counters().rejected_disturbances;
   summary.contacts = coupling.contactCount();
   summary.crashes = coupling.crashCount();
   summary.pushes = coupling.pushCount();
@@ -364,31 +391,129 @@ std::string swarmVehicleNamespace(const std::string& ns, const std::string& name
   return prefix + "/" + name;
 }
 
+namespace
+{
+/// The message of `m` as an M; throws naming the topic when it is another type.
+template <class M>
+boost::shared_ptr<const M> messageOf(const rosbag::MessageInstance& m, SwarmTopic topic, const std::string& path)
+{
+  const boost::shared_ptr<const M> message = m.instantiate<M>();
+  if (!message)
+    throw std::runtime_error(m.getTopic() + " in " + path + " is not " + topicType(topic));
+  return message;
+}
+
+/// A message of `topic` for vehicle `vehicle`, decoded as the swarm node decodes it.
+SwarmInput decode(const rosbag::MessageInstance& m, std::size_t vehicle, SwarmTopic topic,
+                  const SwarmInputDecoder& decoder, const std::string& path)
+{
+  SwarmInput input;
+  input.vehicle = vehicle;
+  input.topic = topic;
+  input.kind = SwarmInput::Kind::kController;
+  switch (topic)
+  {
+    case SwarmTopic::kCommand:
+    {
+      const auto message = messageOf<RotorSpeeds>(m, topic, path);
+      input.kind = SwarmInput::Kind::kCommand;
+      input.stamp = stampOf(message->header.stamp, m);
+      input.rotor_speeds = fromRotorSpeeds(*message);
+      break;
+    }
+    case SwarmTopic::kSetpoint:
+    {
+      const auto message = messageOf<geometry_msgs::PoseStamped>(m, topic, path);
+      input.stamp = stampOf(message->header.stamp, m);
+      input.controller = decoder.setpoint(vehicle, *message);
+      break;
+    }
+    case SwarmTopic::kCmdVel:
+    {
+      const auto message = messageOf<geometry_msgs::Twist>(m, topic, path);
+      input.stamp = stampOf(ros::Time(), m);  // no header: the record time
+      input.controller = decoder.cmdVel(vehicle, *message);
+      break;
+    }
+    case SwarmTopic::kCmdVelStamped:
+    {
+      const auto message = messageOf<geometry_msgs::TwistStamped>(m, topic, path);
+      input.stamp = stampOf(message->header.stamp, m);
+      input.controller = decoder.cmdVelStamped(vehicle, *message);
+      break;
+    }
+    case SwarmTopic::kAttitudeTarget:
+    {
+      const auto message = messageOf<quadcopter_sim::AttitudeTarget>(m, topic, path);
+      input.stamp = stampOf(message->header.stamp, m);
+      input.controller = decoder.attitudeTarget(vehicle, *message);
+      break;
+    }
+    case SwarmTopic::kCmdRotorSpeeds:
+    {
+      const auto message = messageOf<RotorSpeeds>(m, topic, path);
+      input.stamp = stampOf(message->header.stamp, m);
+      input.controller = decoder.cmdRotorSpeeds(vehicle, *message);
+      break;
+    }
+    case SwarmTopic::kWind:
+    {
+      const auto message = messageOf<geometry_msgs::Vector3Stamped>(m, topic, path);
+      input.kind = SwarmInput::Kind::kDisturbance;
+      input.stamp = stampOf(message->header.stamp, m);
+      input.disturbance = SwarmInputDecoder::wind(*message);
+      break;
+    }
+    case SwarmTopic::kExternalWrench:
+    {
+      const auto message = messageOf<geometry_msgs::WrenchStamped>(m, topic, path);
+      input.kind = SwarmInput::Kind::kDisturbance;
+      input.stamp = stampOf(message->header.stamp, m);
+      input.disturbance = SwarmInputDecoder::wrench(*message);
+      break;
+    }
+  }
+  return input;
+}
+
+}  // namespace
+
 SwarmInputs readSwarmInputsFromBag(const std::string& path, const SwarmConfig& config, const std::string& ns)
 {
   struct Source
   {
     std::size_t vehicle;
-    SwarmInput::Kind kind;
+    SwarmTopic topic;
   };
   std::map<std::string, Source> sources;
   std::vector<std::string> topics;
   for (std::size_t i = 0; i < config.vehicles.size(); ++i)
-  {
-    // The topic the swarm node subscribes for this vehicle.
-    const bool controlled = config.vehicles[i].controller_enabled;
-    const std::string topic =
-        swarmVehicleNamespace(ns, config.vehicles[i].name) + (controlled ? "/setpoint" : "/command/rotor_speeds");
-    sources[topic] = { i, controlled ? SwarmInput::Kind::kSetpoint : SwarmInput::Kind::kCommand };
-    topics.push_back(topic);
-  }
+    for (const SwarmTopic topic : allSwarmTopics())
+    {
+      // The topics the swarm node subscribes for this vehicle.
+      if (!takesTopic(config.vehicles[i].controller_enabled, topic))
+        continue;
+      const std::string name = swarmVehicleNamespace(ns, config.vehicles[i].name) + "/" + topicName(topic);
+      sources[name] = { i, topic };
+      topics.push_back(name);
+    }
+  // The decoder reads the vehicles' frames from their setups, as the swarm node's does.
+  const std::vector<SwarmVehicleSetup> setups = toSwarmVehicleSetups(config, true);
+  const SwarmInputDecoder decoder(config, setups);
   rosbag::Bag bag;
   openForReading(&bag, path);
   SwarmInputs result;
   const auto endsWith = [](const std::string& text, const std::string& end)
   { return text.size() >= end.size() && text.compare(text.size() - end.size(), end.size(), end) == 0; };
+  const auto looksLikeInput = [&](const std::string& topic)
+  {
+    for (const SwarmTopic t : allSwarmTopics())
+      if (endsWith(topic, std::string("/") + topicName(t)))
+        return true;
+    return false;
+  };
   for (const rosbag::ConnectionInfo* c : rosbag::View(bag).getConnections())
-    if (sources.count(c->topic) == 0 && (endsWith(c->topic, "/command/rotor_speeds") || endsWith(c->topic, "/setpoint")) &&
+    if (sources.count(c->topic) == 0 && looksLikeInput(c->topic) &&
         std::find(result.unread_topics.begin(), result.unread_topics.end(), c->topic) == result.unread_topics.end())
       result.unread_topics.push_back(c->topic);
   std::sort(result.unread_topics.begin(), result.unread_topics.end());
@@ -396,38 +521,11 @@ SwarmInputs readSwarmInputsFromBag(const std::string& path, const SwarmConfig& c
   for (const rosbag::MessageInstance& m : view)
   {
     const Source& source = sources.at(m.getTopic());
-    SwarmInput input;
-    input.vehicle = source.vehicle;
-    input.kind = source.kind;
-    if (source.kind == SwarmInput::Kind::kCommand)
-    {
-      const RotorSpeeds::ConstPtr message = m.instantiate<RotorSpeeds>();
-      if (!message)
-        throw std::runtime_error(m.getTopic() + " in " + path + " is not quadcopter_sim/RotorSpeeds");
-      input.stamp = stampOf(message->header.stamp, m);
-      input.rotor_speeds = fromRotorSpeeds(*message);
-      ++result.commands;
-    }
-    else
-    {
-      const geometry_msgs::PoseStamped::ConstPtr message = m.instantiate<geometry_msgs::PoseStamped>();
-      if (!message)
-        throw std::runtime_error(m.getTopic() + " in " + path + " is not geometry_msgs/PoseStamped");
-      // As the swarm node checks a setpoint.
-      const std::string& world = config.vehicles[source.vehicle].simulator.world_frame;
-      if (!setpointFromPose(message->pose, &input.setpoint) ||
-          (!message->header.frame_id.empty() && message->header.frame_id != world))
-      {
-        if (result.rejected_setpoints++ == 0)
-          result.first_rejection = m.getTopic() + " at " + std::to_string(m.getTime().toSec()) +
-                                   " s: non-finite, a bad orientation, or a frame other than \"" + world + "\"";
-        continue;
-      }
-      input.stamp = stampOf(message->header.stamp, m);
-      ++result.setpoints;
-    }
-    result.inputs.push_back(input);
+    result.inputs.push_back(decode(m, source.vehicle, source.topic, decoder, path));
+    ++result.messages[static_cast<std::size_t>(source.topic)];
   }
+  result.commands = result.messages[static_cast<std::size_t>(SwarmTopic::kCommand)];
+  result.setpoints = result.messages[static_cast<std::size_t>(SwarmTopic::kSetpoint)];
   // Stable: inputs with equal stamps keep the order in which they were recorded.
   std::stable_sort(result.inputs.begin(), result.inputs.end(),
                    [](const SwarmInput& a, const SwarmInput& b) { return a.stamp < b.stamp; });

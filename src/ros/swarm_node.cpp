@@ -10,6 +10,7 @@
 #include "quadcopter_sim/ros/external_clock_pacer.h"
 #include "quadcopter_sim/ros/lockstep_pacer.h"
 #include "quadcopter_sim/ros/pacer_factory.h"
+#include "quadcopter_sim/ros/swarm_inputs.h"
 #include "quadcopter_sim/ros/wall_clock_pacer.h"
 
 namespace quadcopter_sim
@@ -42,6 +43,7 @@ SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_n
   , timing_(config_.vehicles.front().simulator)
   , setups_(toSwarmVehicleSetups(config_))
   , coupling_(setups_, config_.contacts)
+  , decoder_(config_, setups_)
 {
   std::vector<VehicleDescription> descriptions;
   std::vector<ros::NodeHandle> handles;
@@ -124,16 +126,16 @@ SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_n
     {
       ros::NodeHandle controller_nh(vnh, "controller");
       io.setpoint_sub = vnh.subscribe<geometry_msgs::PoseStamped>(
-          "setpoint", 10, [this, i](const geometry_msgs::PoseStamped::ConstPtr& m) { onSetpoint(i, m); });
+          topicName(SwarmTopic::kSetpoint), 10, [this, i](const geometry_msgs::PoseStamped::ConstPtr& m) { onSetpoint(i, m); });
       io.cmd_vel_sub = vnh.subscribe<geometry_msgs::Twist>(
-          "cmd_vel", 10, [this, i](const geometry_msgs::Twist::ConstPtr& m) { onCmdVel(i, m); });
+          topicName(SwarmTopic::kCmdVel), 10, [this, i](const geometry_msgs::Twist::ConstPtr& m) { onCmdVel(i, m); });
       io.cmd_vel_stamped_sub = vnh.subscribe<geometry_msgs::TwistStamped>(
-          "cmd_vel_stamped", 10, [this, i](const geometry_msgs::TwistStamped::ConstPtr& m) { onCmdVelStamped(i, m); });
+          topicName(SwarmTopic::kCmdVelStamped), 10, [this, i](const geometry_msgs::TwistStamped::ConstPtr& m) { onCmdVelStamped(i, m); });
       io.attitude_sub = vnh.subscribe<quadcopter_sim::AttitudeTarget>(
-          "attitude_target", 10, [this, i](const quadcopter_sim::AttitudeTarget::ConstPtr& m) { onAttitudeTarget(i, m); },
+          topicName(SwarmTopic::kAttitudeTarget), 10, [this, i](const quadcopter_sim::AttitudeTarget::ConstPtr& m) { onAttitudeTarget(i, m); },
           ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
       io.rotor_speeds_sub = vnh.subscribe<RotorSpeeds>(
-          "cmd_rotor_speeds", 10, [this, i](const RotorSpeeds::ConstPtr& m) { onControllerRotorSpeeds(i, m); },
+          topicName(SwarmTopic::kCmdRotorSpeeds), 10, [this, i](const RotorSpeeds::ConstPtr& m) { onControllerRotorSpeeds(i, m); },
           ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
       io.arm_srv = controller_nh.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
           "arm", [this, i](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& r) { return onArm(i, true, r); });
@@ -143,13 +145,13 @@ SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_n
     }
     else
       io.command_sub = vnh.subscribe<RotorSpeeds>(
-          "command/rotor_speeds", 100, [this, i](const RotorSpeeds::ConstPtr& m) { onCommand(i, m); },
+          topicName(SwarmTopic::kCommand), 100, [this, i](const RotorSpeeds::ConstPtr& m) { onCommand(i, m); },
           ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
     // Disturbances of this vehicle only (the single node's topics).
     io.wind_sub = vnh.subscribe<geometry_msgs::Vector3Stamped>(
-        "wind", 10, [this, i](const geometry_msgs::Vector3Stamped::ConstPtr& m) { onWind(i, m); });
+        topicName(SwarmTopic::kWind), 10, [this, i](const geometry_msgs::Vector3Stamped::ConstPtr& m) { onWind(i, m); });
     io.wrench_sub = vnh.subscribe<geometry_msgs::WrenchStamped>(
-        "external_wrench", 10, [this, i](const geometry_msgs::WrenchStamped::ConstPtr& m) { onWrench(i, m); });
+        topicName(SwarmTopic::kExternalWrench), 10, [this, i](const geometry_msgs::WrenchStamped::ConstPtr& m) { onWrench(i, m); });
     io.reset_srv = sim_nh.advertiseService<std_srvs::Empty::Request, std_srvs::Empty::Response>(
         "reset", [this, i](std_srvs::Empty::Request&, std_srvs::Empty::Response&) { return onVehicleReset(i); });
     io.set_state_srv = sim_nh.advertiseService<SetState::Request, SetState::Response>(
@@ -240,141 +242,57 @@ void SwarmNode::onCommand(std::size_t vehicle, const RotorSpeeds::ConstPtr& mess
 
 void SwarmNode::onWind(std::size_t vehicle, const geometry_msgs::Vector3Stamped::ConstPtr& message)
 {
-  const Eigen::Vector3d wind(message->vector.x, message->vector.y, message->vector.z);
-  const std::string frame = message->header.frame_id;
-  engine_->post(
-      [vehicle, wind, frame](Engine& engine)
-      {
-        // Checked and counted by the Vehicle (rejected disturbances).
-        const InputResult r = engine.vehicle(vehicle).setWind(wind, frame);
-        if (!r.applied() && engine.log(vehicle).allow(NamedLog::kRejectedDisturbance, 1.0))
-          engine.log(vehicle).warn("wind message %s", r.reason.c_str());
-      },
-      false, vehicle);
+  disturbance(vehicle, SwarmTopic::kWind, SwarmInputDecoder::wind(*message));
 }
 
 void SwarmNode::onWrench(std::size_t vehicle, const geometry_msgs::WrenchStamped::ConstPtr& message)
 {
-  const auto& f = message->wrench.force;
-  const auto& t = message->wrench.torque;
-  const Eigen::Vector3d force(f.x, f.y, f.z), torque(t.x, t.y, t.z);
-  const std::string frame = message->header.frame_id;
+  disturbance(vehicle, SwarmTopic::kExternalWrench, SwarmInputDecoder::wrench(*message));
+}
+
+void SwarmNode::disturbance(std::size_t vehicle, SwarmTopic topic, DisturbanceInput input)
+{
   engine_->post(
-      [vehicle, force, torque, frame](Engine& engine)
+      [this, vehicle, topic, input = std::move(input)](Engine& engine)
       {
-        const InputResult r = engine.vehicle(vehicle).applyWrench(force, torque, frame);
-        if (!r.applied() && engine.log(vehicle).allow(NamedLog::kRejectedDisturbance, 1.0))
-          engine.log(vehicle).warn("external wrench %s", r.reason.c_str());
+        if (runDisturbance(engine.vehicle(vehicle), engine.log(vehicle), topic, input).applied())
+          ++applied_disturbances_;
       },
       false, vehicle);
 }
 
-void SwarmNode::report(std::size_t vehicle, const char* topic, const InputResult& result)
-{
-  const NamedLog& log = engine_->log(vehicle);
-  if (result.status != InputStatus::kAccepted && log.allow(NamedLog::kRejectedCommand, 1.0))
-    log.warn("controller: %s a message on %s: %s", toString(result.status), topic, result.reason.c_str());
-  for (const std::string& event : coupling_.takeEvents(vehicle))
-    log.info("controller: %s", event.c_str());
-}
-
-void SwarmNode::controllerInput(std::size_t vehicle, const char* topic,
-                                std::function<InputResult(SwarmCoupling&)> input)
+void SwarmNode::controllerInput(std::size_t vehicle, SwarmTopic topic, ControllerInput input)
 {
   // Taken on the physics thread, at the step the pacer stamps (the simulated time of
   // the controller's input is the vehicle's at that step).
-  engine_->post([this, vehicle, topic, input = std::move(input)](Engine&) { report(vehicle, topic, input(coupling_)); },
+  engine_->post([this, vehicle, topic, input = std::move(input)](Engine& engine)
+                { runControllerInput(coupling_, engine.log(vehicle), vehicle, topic, input); },
                 false, vehicle);
-}
-
-std::string SwarmNode::worldFrameProblem(std::size_t vehicle, const std::string& frame) const
-{
-  const std::string& world = setups_[vehicle].vehicle.world_frame;
-  if (frame.empty() || frame == world)
-    return "";
-  return "frame \"" + frame + "\" is not the world frame \"" + world + "\"";
 }
 
 void SwarmNode::onSetpoint(std::size_t vehicle, const geometry_msgs::PoseStamped::ConstPtr& message)
 {
-  Setpoint setpoint;
-  const bool ok = setpointFromPose(message->pose, &setpoint);
-  const std::string problem = worldFrameProblem(vehicle, message->header.frame_id);
-  controllerInput(vehicle, "setpoint",
-                  [vehicle, ok, setpoint, problem](SwarmCoupling& c)
-                  {
-                    if (!ok)
-                      return c.reject(vehicle, CommandLevel::kPosition, "non-finite position or invalid orientation");
-                    if (!problem.empty())
-                      return c.reject(vehicle, CommandLevel::kPosition, problem);
-                    return c.setPosition(vehicle, setpoint);
-                  });
+  controllerInput(vehicle, SwarmTopic::kSetpoint, decoder_.setpoint(vehicle, *message));
 }
 
 void SwarmNode::onCmdVel(std::size_t vehicle, const geometry_msgs::Twist::ConstPtr& message)
 {
-  VelocityCommand command;
-  const bool ok = velocityFromTwist(*message, config_.vehicles[vehicle].cmd_vel_frame, &command);
-  controllerInput(vehicle, "cmd_vel",
-                  [vehicle, ok, command](SwarmCoupling& c)
-                  {
-                    return ok ? c.setVelocity(vehicle, command)
-                              : c.reject(vehicle, CommandLevel::kVelocity, "non-finite velocity or yaw rate");
-                  });
+  controllerInput(vehicle, SwarmTopic::kCmdVel, decoder_.cmdVel(vehicle, *message));
 }
 
 void SwarmNode::onCmdVelStamped(std::size_t vehicle, const geometry_msgs::TwistStamped::ConstPtr& message)
 {
-  VelocityCommand command;
-  const bool ok = velocityFromTwist(message->twist, config_.vehicles[vehicle].cmd_vel_frame, &command);
-  // The frame of the header: the vehicle's world frame or its body (heading) frame.
-  const std::string frame = message->header.frame_id;
-  const std::string& world = setups_[vehicle].vehicle.world_frame;
-  const std::string& body = setups_[vehicle].vehicle.base_frame;
-  std::string problem;
-  if (frame == world)
-    command.frame = VelocityFrame::kWorld;
-  else if (frame == body)
-    command.frame = VelocityFrame::kBody;
-  else if (!frame.empty())
-    problem = "unknown frame \"" + frame + "\" (use \"" + world + "\" or \"" + body + "\")";
-  controllerInput(vehicle, "cmd_vel_stamped",
-                  [vehicle, ok, command, problem](SwarmCoupling& c)
-                  {
-                    if (!ok)
-                      return c.reject(vehicle, CommandLevel::kVelocity, "non-finite velocity or yaw rate");
-                    if (!problem.empty())
-                      return c.reject(vehicle, CommandLevel::kVelocity, problem);
-                    return c.setVelocity(vehicle, command);
-                  });
+  controllerInput(vehicle, SwarmTopic::kCmdVelStamped, decoder_.cmdVelStamped(vehicle, *message));
 }
 
 void SwarmNode::onAttitudeTarget(std::size_t vehicle, const quadcopter_sim::AttitudeTarget::ConstPtr& message)
 {
-  bool rates_only = (message->type_mask & quadcopter_sim::AttitudeTarget::IGNORE_ATTITUDE) != 0;
-  AttitudeSetpoint attitude;
-  RateSetpoint rates;
-  std::string reason;
-  // The controller believes in the vehicle's own parameters (its maximum thrust too).
-  const bool ok = targetFromAttitudeMessage(*message, maxThrust(config_.vehicles[vehicle].simulator.params),
-                                            &rates_only, &attitude, &rates, &reason);
-  if (ok)
-    reason = worldFrameProblem(vehicle, message->header.frame_id);
-  controllerInput(vehicle, "attitude_target",
-                  [vehicle, rates_only, attitude, rates, reason](SwarmCoupling& c)
-                  {
-                    const CommandLevel level = rates_only ? CommandLevel::kBodyRates : CommandLevel::kAttitude;
-                    if (!reason.empty())
-                      return c.reject(vehicle, level, reason);
-                    return rates_only ? c.setBodyRates(vehicle, rates) : c.setAttitude(vehicle, attitude);
-                  });
+  controllerInput(vehicle, SwarmTopic::kAttitudeTarget, decoder_.attitudeTarget(vehicle, *message));
 }
 
 void SwarmNode::onControllerRotorSpeeds(std::size_t vehicle, const RotorSpeeds::ConstPtr& message)
 {
-  const Eigen::Vector4d w = fromRotorSpeeds(*message);
-  controllerInput(vehicle, "cmd_rotor_speeds",
-                  [vehicle, w](SwarmCoupling& c) { return c.setRotorSpeeds(vehicle, w); });
+  controllerInput(vehicle, SwarmTopic::kCmdRotorSpeeds, decoder_.cmdRotorSpeeds(vehicle, *message));
 }
 
 bool SwarmNode::onArm(std::size_t vehicle, bool arm, std_srvs::Trigger::Response& response)
@@ -385,7 +303,8 @@ bool SwarmNode::onArm(std::size_t vehicle, bool arm, std_srvs::Trigger::Response
         [this, vehicle, arm](Engine&)
         {
           const InputResult r = arm ? coupling_.arm(vehicle) : coupling_.disarm(vehicle);
-          report(vehicle, arm ? "controller/arm" : "controller/disarm", r);
+          reportControllerInput(coupling_, engine_->log(vehicle), vehicle, arm ? "controller/arm" : "controller/disarm",
+                                r);
           return r;
         },
         5.0, vehicle);
@@ -460,7 +379,8 @@ void SwarmNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status)
   {
     double time = 0.0;
     std::uint64_t steps = 0, contacts = 0, crashes = 0, pushes = 0, touching = 0, crashed = 0;
-    std::uint64_t rejected_commands = 0, numerical_failures = 0, schedule_resets = 0, rejected_disturbances = 0;
+    std::uint64_t rejected_commands = 0, numerical_failures = 0, schedule_resets = 0, rejected_disturbances = 0,
+                  applied_disturbances = 0;
     SwarmControllerCounters controllers;
     bool paused = false;
     std::string excursion;
@@ -476,6 +396,7 @@ void SwarmNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status)
           r.steps = engine.steps();
           r.paused = engine.paused();
           r.schedule_resets = engine.counters().schedule_resets;
+          r.applied_disturbances = applied_disturbances_;
           r.contacts = coupling_.contactCount();
           r.crashes = coupling_.crashCount();
           r.pushes = coupling_.pushCount();
@@ -516,6 +437,7 @@ void SwarmNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status)
   status.add("physics steps", s.steps);
   status.add("schedule resets", s.schedule_resets);
   status.add("rejected commands", s.rejected_commands);
+  status.add("applied disturbances", s.applied_disturbances);
   status.add("rejected disturbances", s.rejected_disturbances);
   // The in-process controllers: how many are armed, and their inputs per command level.
   const SwarmControllerCounters& k = s.controllers;

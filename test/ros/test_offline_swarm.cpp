@@ -16,6 +16,10 @@
 #include <unistd.h>
 
 #include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/Twist.h>
+#include <geometry_msgs/TwistStamped.h>
+#include <geometry_msgs/Vector3Stamped.h>
+#include <geometry_msgs/WrenchStamped.h>
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/serialization.h>
@@ -23,7 +27,9 @@
 #include <rosbag/view.h>
 #include <tf2_msgs/TFMessage.h>
 
+#include "quadcopter_sim/AttitudeTarget.h"
 #include "quadcopter_sim/RotorSpeeds.h"
+#include "quadcopter_sim/controller.h"
 #include "quadcopter_sim/ros/conversions.h"
 #include "quadcopter_sim/ros/offline.h"
 #include "quadcopter_sim/ros/yaml_parameters.h"
@@ -306,12 +312,10 @@ TEST(SwarmOffline, InProcessControllersFlyToTheSetpointsOfTheBag)
     bag.write("/v0/command/rotor_speeds", ros::TIME_MIN, rotorMessage(ros::Time(0, 0), Eigen::Vector4d::Constant(900)));
   }
   const SwarmInputs inputs = readSwarmInputsFromBag(commands, config, "");
-  EXPECT_EQ(inputs.setpoints, 4u);
+  EXPECT_EQ(inputs.setpoints, 8u);  // the wrong ones too: refused at their step, as the swarm node refuses them
   EXPECT_EQ(inputs.commands, 0u);
-  EXPECT_EQ(inputs.rejected_setpoints, 4u);
+  EXPECT_EQ(inputs.inputs.size(), 8u);
   EXPECT_EQ(inputs.unread_topics, std::vector<std::string>({ "/v0/command/rotor_speeds" }));
-  EXPECT_NE(inputs.first_rejection.find("/setpoint at 0.5"), std::string::npos) << inputs.first_rejection;
-  EXPECT_NE(inputs.first_rejection.find("\"world\""), std::string::npos) << inputs.first_rejection;
   OfflineOptions options;
   options.ns = "";
   options.duration = kFlight;
@@ -324,7 +328,10 @@ TEST(SwarmOffline, InProcessControllersFlyToTheSetpointsOfTheBag)
   };
   const OfflineSummary summary = runSwarmOffline(config, inputs.inputs, options, out);
   EXPECT_EQ(summary.setpoints_applied, 4u);
-  EXPECT_EQ(summary.setpoints_rejected, 0u);
+  EXPECT_EQ(summary.setpoints_rejected, 4u);  // the frame "map" is not the world frame
+  const auto position = static_cast<std::size_t>(CommandLevel::kPosition);
+  EXPECT_EQ(summary.controllers.rejected[position], 4u);
+  EXPECT_EQ(summary.controllers.armed, 4u);
   EXPECT_EQ(last_done, 8000u);  // called at the end too
 
   rosbag::Bag bag(out, rosbag::bagmode::Read);
@@ -395,6 +402,196 @@ TEST(SwarmOffline, ContactsAreDeterministic)
     std::remove(first.c_str());
     std::remove(second.c_str());
   }
+}
+
+/// One vehicle per command level of the in-process controller (p: setpoint, v: cmd_vel,
+/// s: cmd_vel_stamped, a: attitude_target (attitude), r: attitude_target (body rates),
+/// w: cmd_rotor_speeds) and x flown from outside with wind and an external wrench;
+/// p has wind too. Each level's good messages every 0.1 s for 2 s; with `bad`, one
+/// wrong message of each level (and of each disturbance, and a rotor command) at
+/// 1.05 s besides.
+const char* const kLevelNames[] = { "p", "v", "s", "a", "r", "w", "x" };
+constexpr int kLevelVehicles = 7;
+constexpr int kLevelMessages = 20;
+
+SwarmConfig levelsConfig()
+{
+  std::string yaml = "vehicles: [p, v, s, a, r, w, x]\ncontroller: {enabled: true}\nground: {enabled: true}\n"
+                     "overrides:\n";
+  for (int i = 0; i < kLevelVehicles; ++i)
+    yaml += std::string("  ") + kLevelNames[i] + ": {initial_position: [" + std::to_string(3 * i) +
+            ", 0, 0], seed: " + std::to_string(200 + i) + (i == 6 ? ", controller: {enabled: false}" : "") + "}\n";
+  SwarmConfig config;
+  const auto problems = loadSwarmConfig(tree(yaml), "/swarm", &config);
+  EXPECT_TRUE(problems.empty()) << formatConfigProblems(problems);
+  return config;
+}
+
+void writeLevels(const std::string& path, const SwarmConfig& config, bool bad)
+{
+  const Parameters& params = config.vehicles.front().simulator.params;
+  const double hover_thrust = params.mass * params.gravity / maxThrust(params);  // normalised
+  const double climb_speed = 1.1 * params.hoverRotorSpeed();
+  const double nan = std::nan("");
+  rosbag::Bag bag(path, rosbag::bagmode::Write);
+  const auto setpoint = [](const ros::Time& stamp, double x, const std::string& frame)
+  { return setpointMessage(stamp, Eigen::Vector3d(x, 0.0, 1.0), frame); };
+  const auto twist = [](double vx, double vz)
+  {
+    geometry_msgs::Twist t;
+    t.linear.x = vx;
+    t.linear.z = vz;
+    return t;
+  };
+  const auto stamped = [&](const ros::Time& stamp, const std::string& frame, double vx, double vz)
+  {
+    geometry_msgs::TwistStamped t;
+    t.header.stamp = stamp;
+    t.header.frame_id = frame;
+    t.twist = twist(vx, vz);
+    return t;
+  };
+  const auto attitude = [&](const ros::Time& stamp, bool rates, const std::string& frame, double thrust)
+  {
+    quadcopter_sim::AttitudeTarget t;
+    t.header.stamp = stamp;
+    t.header.frame_id = frame;
+    t.type_mask = rates ? quadcopter_sim::AttitudeTarget::IGNORE_ATTITUDE : 0;
+    t.orientation.w = 1.0;
+    t.thrust = static_cast<float>(thrust);
+    return t;
+  };
+  const auto wind = [](const ros::Time& stamp, double x)
+  {
+    geometry_msgs::Vector3Stamped m;
+    m.header.stamp = stamp;
+    m.vector.x = x;
+    return m;
+  };
+  const auto wrench = [](const ros::Time& stamp, double y, const std::string& frame)
+  {
+    geometry_msgs::WrenchStamped m;
+    m.header.stamp = stamp;
+    m.header.frame_id = frame;
+    m.wrench.force.y = y;
+    return m;
+  };
+  for (int k = 0; k < kLevelMessages; ++k)
+  {
+    const ros::Time stamp = stampAt(ros::Time(0, 0), 0.1 * k), at = recordTime(stamp);
+    bag.write("/p/setpoint", at, setpoint(stamp, 0.5, "world"));
+    bag.write("/v/cmd_vel", at, twist(0.0, 0.5));  // no header: the record time is its stamp
+    bag.write("/s/cmd_vel_stamped", at, stamped(stamp, "world", 0.3, 0.4));
+    bag.write("/a/attitude_target", at, attitude(stamp, false, "", 1.2 * hover_thrust));
+    bag.write("/r/attitude_target", at, attitude(stamp, true, "world", 1.2 * hover_thrust));
+    bag.write("/w/cmd_rotor_speeds", at, rotorMessage(stamp, Eigen::Vector4d::Constant(climb_speed)));
+    bag.write("/x/command/rotor_speeds", at, rotorMessage(stamp, Eigen::Vector4d::Constant(climb_speed)));
+    if (k == 3)
+    {
+      bag.write("/x/wind", at, wind(stamp, 2.0));
+      bag.write("/p/wind", at, wind(stamp, -1.0));
+      bag.write("/x/external_wrench", at, wrench(stamp, 0.3, "x/base_link"));
+    }
+  }
+  if (!bad)
+    return;
+  const ros::Time stamp = stampAt(ros::Time(0, 0), 1.05);
+  bag.write("/p/setpoint", stamp, setpoint(stamp, nan, "world"));                     // non-finite
+  bag.write("/v/cmd_vel", stamp, twist(nan, 0.5));                                    // non-finite
+  bag.write("/s/cmd_vel_stamped", stamp, stamped(stamp, "nowhere", 0.3, 0.4));        // unknown frame
+  bag.write("/a/attitude_target", stamp, attitude(stamp, false, "", nan));            // non-finite thrust
+  bag.write("/r/attitude_target", stamp, attitude(stamp, true, "map", hover_thrust)); // not the world frame
+  bag.write("/w/cmd_rotor_speeds", stamp, rotorMessage(stamp, Eigen::Vector4d(700, -1, 700, 700)));  // negative
+  bag.write("/x/command/rotor_speeds", stamp, rotorMessage(stamp, Eigen::Vector4d(700, -1, 700, 700)));
+  bag.write("/x/wind", stamp, wind(stamp, nan));                        // non-finite
+  bag.write("/x/external_wrench", stamp, wrench(stamp, 0.3, "nowhere"));  // unknown frame
+}
+
+std::vector<std::string> levelTopics()
+{
+  std::vector<std::string> topics { "/tf" };
+  for (const char* name : kLevelNames)
+    for (const char* stream : { "odom", "imu", "rotor_speeds", "odometry_sensor/odom" })
+      topics.push_back(std::string("/") + name + "/" + stream);
+  return topics;
+}
+
+TEST(SwarmOffline, TakesEveryCommandLevelAndDisturbanceOfTheSwarmNode)
+{
+  const SwarmConfig config = levelsConfig();
+  const std::string good_bag = tempPath("levels_good"), bad_bag = tempPath("levels_bad");
+  const std::string good_out = tempPath("levels_good_out"), bad_out = tempPath("levels_bad_out");
+  writeLevels(good_bag, config, false);
+  writeLevels(bad_bag, config, true);
+  OfflineOptions options;
+  options.ns = "";
+  options.duration = 3.0;
+
+  const SwarmInputs good = readSwarmInputsFromBag(good_bag, config, "");
+  EXPECT_TRUE(good.unread_topics.empty());
+  EXPECT_EQ(good.inputs.size(), 7u * kLevelMessages + 3u);
+  EXPECT_EQ(good.messages[static_cast<std::size_t>(SwarmTopic::kAttitudeTarget)], 2u * kLevelMessages);
+  EXPECT_EQ(good.messages[static_cast<std::size_t>(SwarmTopic::kWind)], 2u);
+  const OfflineSummary a = runSwarmOffline(config, good.inputs, options, good_out);
+  const SwarmInputs bad = readSwarmInputsFromBag(bad_bag, config, "");
+  EXPECT_EQ(bad.inputs.size(), good.inputs.size() + 9u);
+  const OfflineSummary b = runSwarmOffline(config, bad.inputs, options, bad_out);
+
+  // Every level's messages applied (accepted or clamped), per level as the swarm
+  // node's diagnostics count them.
+  const auto applied = [](const OfflineSummary& s, CommandLevel level)
+  {
+    const auto l = static_cast<std::size_t>(level);
+    return s.controllers.accepted[l] + s.controllers.clamped[l];
+  };
+  const auto rejected = [](const OfflineSummary& s, CommandLevel level)
+  { return s.controllers.rejected[static_cast<std::size_t>(level)]; };
+  for (const OfflineSummary* s : { &a, &b })
+  {
+    EXPECT_EQ(applied(*s, CommandLevel::kPosition), static_cast<std::uint64_t>(kLevelMessages));
+    EXPECT_EQ(applied(*s, CommandLevel::kVelocity), 2u * kLevelMessages);
+    EXPECT_EQ(applied(*s, CommandLevel::kAttitude), static_cast<std::uint64_t>(kLevelMessages));
+    EXPECT_EQ(applied(*s, CommandLevel::kBodyRates), static_cast<std::uint64_t>(kLevelMessages));
+    EXPECT_EQ(applied(*s, CommandLevel::kRotorSpeeds), static_cast<std::uint64_t>(kLevelMessages));
+    EXPECT_EQ(s->setpoints_applied, static_cast<std::uint64_t>(kLevelMessages));
+    EXPECT_EQ(s->disturbances_applied, 3u);
+    EXPECT_EQ(s->commands_applied, static_cast<std::uint64_t>(kLevelMessages));
+    EXPECT_EQ(s->controllers.controllers, 6u);
+    EXPECT_EQ(s->controllers.armed, 6u);  // each armed by its first input, of its level
+  }
+  // Without the wrong messages nothing is rejected; with them, each is rejected and
+  // counted under its level (two of velocity: cmd_vel and cmd_vel_stamped).
+  for (const CommandLevel level : { CommandLevel::kPosition, CommandLevel::kVelocity, CommandLevel::kAttitude,
+                                    CommandLevel::kBodyRates, CommandLevel::kRotorSpeeds })
+  {
+    EXPECT_EQ(rejected(a, level), 0u) << toString(level);
+    EXPECT_EQ(rejected(b, level), level == CommandLevel::kVelocity ? 2u : 1u) << toString(level);
+  }
+  EXPECT_EQ(a.setpoints_rejected, 0u);
+  EXPECT_EQ(b.setpoints_rejected, 1u);
+  EXPECT_EQ(a.disturbances_rejected, 0u);
+  EXPECT_EQ(b.disturbances_rejected, 2u);
+  EXPECT_EQ(a.commands_rejected, 0u);
+  EXPECT_EQ(b.commands_rejected, 1u);
+  // A rejected message changes nothing: the same bag, message for message.
+  const std::vector<Record> good_records = records(good_out, levelTopics());
+  EXPECT_EQ(good_records.size(), a.messages);
+  EXPECT_TRUE(good_records == records(bad_out, levelTopics())) << "a rejected message changed the flight";
+
+  // Each level flew its vehicle: every one has risen from the ground.
+  rosbag::Bag bag(good_out, rosbag::bagmode::Read);
+  std::vector<nav_msgs::Odometry> last(kLevelVehicles);
+  for (int i = 0; i < kLevelVehicles; ++i)
+  {
+    for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery(std::string("/") + kLevelNames[i] + "/odom")))
+      last[i] = *m.instantiate<nav_msgs::Odometry>();
+    EXPECT_GT(last[i].pose.pose.position.z, 0.2) << kLevelNames[i];
+  }
+  EXPECT_GT(last[2].pose.pose.position.x, 3.0 * 2 + 0.1);  // s: cmd_vel_stamped in the world frame, x forward
+  EXPECT_NEAR(last[0].pose.pose.position.z, 1.0, 0.1);     // p: at its setpoint's height
+  EXPECT_GT(last[6].pose.pose.position.y, 0.01);           // x: pushed by the wrench along y
+  for (const std::string& path : { good_bag, bad_bag, good_out, bad_out })
+    std::remove(path.c_str());
 }
 
 TEST(SwarmOffline, ReadsTheSwarmNodesTopicsAndRefusesOtherTypes)

@@ -3,14 +3,15 @@
 // goes and losing nothing. It produces the same messages as the node in lockstep
 // for the same commands (see docs/time.md).
 //
-// The same for a swarm: the commands of every vehicle (rotor speeds, or setpoints for
-// the in-process controllers) from one bag, the outputs of every vehicle into one
+// The same for a swarm: the inputs of every vehicle (rotor speeds; for the in-process
+// controllers every command level; wind and external wrenches) from one bag, the outputs of every vehicle into one
 // bag. Both are the engine (engine.h) with the bag sink and no pacer; the swarm adds
 // the swarm node's step hook (the core's SwarmCoupling: controllers and contacts). A
 // vehicle of an offline swarm writes the same messages as the single offline tool
 // given its configuration and commands.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -22,6 +23,8 @@
 #include "quadcopter_sim/controller.h"
 #include "quadcopter_sim/ros/simulator_config.h"
 #include "quadcopter_sim/ros/swarm_config.h"
+#include "quadcopter_sim/ros/swarm_inputs.h"
+#include "quadcopter_sim/swarm.h"
 
 namespace rosbag
 {
@@ -88,8 +91,17 @@ struct OfflineSummary
   std::uint64_t commands_clamped = 0;
   // A swarm only.
   std::uint64_t vehicles = 1;
+  /// Position setpoints accepted (or clamped) and rejected by the in-process
+  /// controllers (the position level of `controllers`).
   std::uint64_t setpoints_applied = 0;
-  std::uint64_t setpoints_rejected = 0;  ///< by the coupling (a crashed vehicle, no controller)
+  std::uint64_t setpoints_rejected = 0;
+  /// The in-process controllers' counts per command level, as the swarm node's
+  /// diagnostics show them.
+  SwarmControllerCounters controllers;
+  /// Wind and external-wrench messages applied and refused (the vehicles' rejected
+  /// disturbances).
+  std::uint64_t disturbances_applied = 0;
+  std::uint64_t disturbances_rejected = 0;
   std::uint64_t contacts = 0;            ///< contacts begun (SwarmCoupling::contactCount)
   std::uint64_t crashes = 0;
   std::uint64_t pushes = 0;
@@ -115,35 +127,46 @@ OfflineSummary runOffline(const SimulatorConfig& config, const std::vector<Timed
 
 // --- a swarm ----------------------------------------------------------------------
 
-/// One input of an offline swarm: a rotor command, or a setpoint for the in-process
-/// controller, of vehicle `vehicle` (its index in SwarmConfig::vehicles), from `stamp`.
+/// One input of an offline swarm for vehicle `vehicle` (its index in
+/// SwarmConfig::vehicles), from `stamp`: a rotor command (the vehicle's own), a
+/// position setpoint for the in-process controller given as such, or a message of one
+/// of the swarm node's input topics decoded as the swarm node decodes it
+/// (SwarmInputDecoder, swarm_inputs.h): an input of the in-process controller of any
+/// command level, or a disturbance (wind, external wrench).
 struct SwarmInput
 {
   enum class Kind
   {
     kCommand,
-    kSetpoint
+    kSetpoint,
+    kController,
+    kDisturbance
   };
   ros::Time stamp;
   std::size_t vehicle = 0;
   Kind kind = Kind::kCommand;
   Eigen::Vector4d rotor_speeds = Eigen::Vector4d::Zero();  ///< kCommand
-  Setpoint setpoint;                                       ///< kSetpoint
+  Setpoint setpoint;                                       ///< kSetpoint (the coupling's setPosition())
+  /// kController, kDisturbance: the topic of the message (for the log); kSetpoint:
+  /// SwarmTopic::kSetpoint.
+  SwarmTopic topic = SwarmTopic::kCommand;
+  ControllerInput controller;    ///< kController
+  DisturbanceInput disturbance;  ///< kDisturbance
 };
 
 struct SwarmInputs
 {
   /// Ordered by stamp; inputs with equal stamps in the bag's order.
   std::vector<SwarmInput> inputs;
-  std::uint64_t commands = 0;
-  std::uint64_t setpoints = 0;
-  /// Setpoint messages refused as the swarm node refuses them (non-finite, a bad
-  /// orientation, a frame other than the world frame); not in `inputs`.
-  std::uint64_t rejected_setpoints = 0;
-  std::string first_rejection;  ///< what was wrong with the first one, naming the topic
-  /// Topics of the bag that look like inputs (ending in /command/rotor_speeds or
-  /// /setpoint) but that no vehicle reads: another namespace, a vehicle the swarm does
-  /// not have, a rotor-command topic of a vehicle with an in-process controller.
+  /// Messages read per topic (SwarmTopic as index), wrong ones included: those are
+  /// refused and counted at their step, as the swarm node refuses them.
+  std::array<std::uint64_t, kSwarmTopicCount> messages {};
+  std::uint64_t commands = 0;   ///< messages on command/rotor_speeds
+  std::uint64_t setpoints = 0;  ///< messages on setpoint
+  /// Topics of the bag that look like inputs (ending in one of the swarm node's input
+  /// topics, SwarmTopic) but that no vehicle reads: another namespace, a vehicle the
+  /// swarm does not have, a rotor-command topic of a vehicle with an in-process
+  /// controller, a controller topic of one without.
   std::vector<std::string> unread_topics;
 };
 
@@ -152,10 +175,13 @@ struct SwarmInputs
 std::string swarmVehicleNamespace(const std::string& ns, const std::string& name);
 
 /// The inputs of the vehicles of `config` (a swarm in namespace `ns`) from one bag, on
-/// the topics the swarm node subscribes: <vehicle>/setpoint (geometry_msgs/PoseStamped)
-/// for a vehicle with an in-process controller, <vehicle>/command/rotor_speeds for the
-/// others. Stamps as readCommandsFromBag. Throws std::runtime_error when the bag cannot
-/// be read or one of the topics has another type.
+/// the topics the swarm node subscribes (SwarmTopic, takesTopic()): for a vehicle with
+/// an in-process controller <vehicle>/setpoint, cmd_vel, cmd_vel_stamped,
+/// attitude_target and cmd_rotor_speeds, for the others <vehicle>/command/rotor_speeds;
+/// for every vehicle <vehicle>/wind and external_wrench. Each message is decoded as the
+/// swarm node decodes it. Stamps as readCommandsFromBag (cmd_vel has no header: its
+/// record time). Throws std::runtime_error when the bag cannot be read or one of the
+/// topics has another type.
 SwarmInputs readSwarmInputsFromBag(const std::string& path, const SwarmConfig& config, const std::string& ns);
 
 /// Simulates the swarm of `config` for options.duration seconds from its initial
@@ -164,8 +190,8 @@ SwarmInputs readSwarmInputsFromBag(const std::string& path, const SwarmConfig& c
 /// controllers and contacts of the swarm node between the steps. Writes every output
 /// due of every vehicle into `bag` under options.ns (one /tf message per tf period
 /// with every vehicle), in the bag sink's order (bag_sink.h). Throws
-/// std::invalid_argument for an input of a vehicle the swarm does not have, and what
-/// the bag throws.
+/// std::invalid_argument for an input of a vehicle the swarm does not have or a
+/// kController / kDisturbance input without its function, and what the bag throws.
 OfflineSummary runSwarmOffline(const SwarmConfig& config, const std::vector<SwarmInput>& inputs,
                                const OfflineOptions& options, rosbag::Bag* bag);
 OfflineSummary runSwarmOffline(const SwarmConfig& config, const std::vector<SwarmInput>& inputs,

@@ -39,6 +39,7 @@
 #include "quadcopter_sim/ros/pacer.h"
 #include "quadcopter_sim/ros/ros_publisher_sink.h"
 #include "quadcopter_sim/ros/swarm_config.h"
+#include "quadcopter_sim/ros/swarm_inputs.h"
 #include "quadcopter_sim/swarm.h"
 
 namespace quadcopter_sim
@@ -83,13 +84,11 @@ class SwarmNode : private StepHook
   void onAttitudeTarget(std::size_t vehicle, const quadcopter_sim::AttitudeTarget::ConstPtr& message);
   void onControllerRotorSpeeds(std::size_t vehicle, const RotorSpeeds::ConstPtr& message);
   bool onArm(std::size_t vehicle, bool arm, std_srvs::Trigger::Response& response);
-  /// Physics thread: runs `input` on the coupling for `vehicle` and logs its answer
-  /// (a rejection or a clamp, throttled) and the controller's state changes.
-  void controllerInput(std::size_t vehicle, const char* topic, std::function<InputResult(SwarmCoupling&)> input);
-  /// Physics thread: logs the answer to an input of `topic` and the controller's events.
-  void report(std::size_t vehicle, const char* topic, const InputResult& result);
-  /// Empty when `frame` is empty or the vehicle's world frame, else the reason.
-  std::string worldFrameProblem(std::size_t vehicle, const std::string& frame) const;
+  /// Queues `input` (decoded from a message of `topic`) for the physics thread, which
+  /// runs it on the coupling and logs its answer and the controller's state changes.
+  void controllerInput(std::size_t vehicle, SwarmTopic topic, ControllerInput input);
+  /// Queues a disturbance of `vehicle` for the physics thread.
+  void disturbance(std::size_t vehicle, SwarmTopic topic, DisturbanceInput input);
   bool onVehicleReset(std::size_t vehicle);
   bool onSetState(std::size_t vehicle, SetState::Request& request, SetState::Response& response);
   bool onReset(std_srvs::Empty::Request&, std_srvs::Empty::Response&);
@@ -101,6 +100,7 @@ class SwarmNode : private StepHook
   const SimulatorConfig& timing_;  ///< the time keys (every vehicle has the same; the loader checks)
   std::vector<SwarmVehicleSetup> setups_;
   SwarmCoupling coupling_;  ///< physics thread only
+  SwarmInputDecoder decoder_;  ///< messages into inputs (the swarm offline's too)
   std::unique_ptr<Engine> engine_;
   std::unique_ptr<RosPublisherSink> sink_;
   std::unique_ptr<OwnRecording> recording_;  ///< record/path: every vehicle's outputs into one bag
@@ -119,6 +119,7 @@ class SwarmNode : private StepHook
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::WallTimer diagnostics_timer_;
   std::uint64_t published_contacts_ = 0;  ///< physics thread
+  std::uint64_t applied_disturbances_ = 0;  ///< wind and wrench messages applied (physics thread)
 };
 
 }  // namespace ros_layer
