@@ -49,7 +49,7 @@ int main(int argc, char** argv)
 {
   const char* const kName = "quadcopter_sim_swarm_offline";
   po::options_description options(
-      "quadcopter_sim_swarm_offline: simulate a swarm from the commands of its vehicles in one bag and write the "
+      "quadcopter_sim_swarm_offline: simulate a swarm from the inputs of its vehicles in one bag and write the "
       "outputs of every vehicle to one bag.\nOptions");
   OfflineCommandLine line;
   addCommonOptions(&options, &line, "",
