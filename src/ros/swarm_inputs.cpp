@@ -14,7 +14,7 @@ namespace ros_layer
 const std::array<SwarmTopic, kSwarmTopicCount>& allSwarmTopics()
 {
   static const std::array<SwarmTopic, kSwarmTopicCount> topics = {
-    SwarmTopic::kCommand,         SwarmTopic::kSetpoint,        SwarmTopic::kCmdVel, SwarmTopic::kCmdVelStamped,
+    SwarmTopic::kCommand,        SwarmTopic::kSetpoint,       SwarmTopic::kCmdVel, SwarmTopic::kCmdVelStamped,
     SwarmTopic::kAttitudeTarget, SwarmTopic::kCmdRotorSpeeds, SwarmTopic::kWind,   SwarmTopic::kExternalWrench
   };
   return topics;
@@ -123,8 +123,7 @@ ControllerInput SwarmInputDecoder::cmdVel(std::size_t vehicle, const geometry_ms
   };
 }
 
-ControllerInput SwarmInputDecoder::cmdVelStamped(std::size_t vehicle,
-                                                 const geometry_msgs::TwistStamped& message) const
+ControllerInput SwarmInputDecoder::cmdVelStamped(std::size_t vehicle, const geometry_msgs::TwistStamped& message) const
 {
   VelocityCommand command;
   const bool ok = velocityFromTwist(message.twist, config_.vehicles[vehicle].cmd_vel_frame, &command);
@@ -157,8 +156,8 @@ ControllerInput SwarmInputDecoder::attitudeTarget(std::size_t vehicle,
   RateSetpoint rates;
   std::string reason;
   // The controller believes in the vehicle's own parameters (its maximum thrust too).
-  const bool ok = targetFromAttitudeMessage(message, maxThrust(config_.vehicles[vehicle].simulator.params),
-                                            &rates_only, &attitude, &rates, &reason);
+  const bool ok = targetFromAttitudeMessage(message, maxThrust(config_.vehicles[vehicle].simulator.params), &rates_only,
+                                            &attitude, &rates, &reason);
   if (ok)
     reason = worldFrameProblem(vehicle, message.header.frame_id);
   return [vehicle, rates_only, attitude, rates, reason](SwarmCoupling& c)

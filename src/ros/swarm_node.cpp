@@ -126,17 +126,21 @@ SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_n
     {
       ros::NodeHandle controller_nh(vnh, "controller");
       io.setpoint_sub = vnh.subscribe<geometry_msgs::PoseStamped>(
-          topicName(SwarmTopic::kSetpoint), 10, [this, i](const geometry_msgs::PoseStamped::ConstPtr& m) { onSetpoint(i, m); });
+          topicName(SwarmTopic::kSetpoint), 10,
+          [this, i](const geometry_msgs::PoseStamped::ConstPtr& m) { onSetpoint(i, m); });
       io.cmd_vel_sub = vnh.subscribe<geometry_msgs::Twist>(
           topicName(SwarmTopic::kCmdVel), 10, [this, i](const geometry_msgs::Twist::ConstPtr& m) { onCmdVel(i, m); });
       io.cmd_vel_stamped_sub = vnh.subscribe<geometry_msgs::TwistStamped>(
-          topicName(SwarmTopic::kCmdVelStamped), 10, [this, i](const geometry_msgs::TwistStamped::ConstPtr& m) { onCmdVelStamped(i, m); });
+          topicName(SwarmTopic::kCmdVelStamped), 10,
+          [this, i](const geometry_msgs::TwistStamped::ConstPtr& m) { onCmdVelStamped(i, m); });
       io.attitude_sub = vnh.subscribe<quadcopter_sim::AttitudeTarget>(
-          topicName(SwarmTopic::kAttitudeTarget), 10, [this, i](const quadcopter_sim::AttitudeTarget::ConstPtr& m) { onAttitudeTarget(i, m); },
-          ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+          topicName(SwarmTopic::kAttitudeTarget), 10,
+          [this, i](const quadcopter_sim::AttitudeTarget::ConstPtr& m) { onAttitudeTarget(i, m); }, ros::VoidConstPtr(),
+          ros::TransportHints().tcpNoDelay());
       io.rotor_speeds_sub = vnh.subscribe<RotorSpeeds>(
-          topicName(SwarmTopic::kCmdRotorSpeeds), 10, [this, i](const RotorSpeeds::ConstPtr& m) { onControllerRotorSpeeds(i, m); },
-          ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+          topicName(SwarmTopic::kCmdRotorSpeeds), 10,
+          [this, i](const RotorSpeeds::ConstPtr& m) { onControllerRotorSpeeds(i, m); }, ros::VoidConstPtr(),
+          ros::TransportHints().tcpNoDelay());
       io.arm_srv = controller_nh.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
           "arm", [this, i](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& r) { return onArm(i, true, r); });
       io.disarm_srv = controller_nh.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
@@ -149,9 +153,11 @@ SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_n
           ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
     // Disturbances of this vehicle only (the single node's topics).
     io.wind_sub = vnh.subscribe<geometry_msgs::Vector3Stamped>(
-        topicName(SwarmTopic::kWind), 10, [this, i](const geometry_msgs::Vector3Stamped::ConstPtr& m) { onWind(i, m); });
+        topicName(SwarmTopic::kWind), 10,
+        [this, i](const geometry_msgs::Vector3Stamped::ConstPtr& m) { onWind(i, m); });
     io.wrench_sub = vnh.subscribe<geometry_msgs::WrenchStamped>(
-        topicName(SwarmTopic::kExternalWrench), 10, [this, i](const geometry_msgs::WrenchStamped::ConstPtr& m) { onWrench(i, m); });
+        topicName(SwarmTopic::kExternalWrench), 10,
+        [this, i](const geometry_msgs::WrenchStamped::ConstPtr& m) { onWrench(i, m); });
     io.reset_srv = sim_nh.advertiseService<std_srvs::Empty::Request, std_srvs::Empty::Response>(
         "reset", [this, i](std_srvs::Empty::Request&, std_srvs::Empty::Response&) { return onVehicleReset(i); });
     io.set_state_srv = sim_nh.advertiseService<SetState::Request, SetState::Response>(

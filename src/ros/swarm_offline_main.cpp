@@ -36,8 +36,8 @@ std::string controllerInputs(const OfflineSummary& s)
                                     CommandLevel::kBodyRates, CommandLevel::kRotorSpeeds })
   {
     const auto l = static_cast<std::size_t>(level);
-    text << separator << toString(level) << " " << s.controllers.accepted[l] + s.controllers.clamped[l]
-         << " applied (" << s.controllers.clamped[l] << " clamped), " << s.controllers.rejected[l] << " rejected";
+    text << separator << toString(level) << " " << s.controllers.accepted[l] + s.controllers.clamped[l] << " applied ("
+         << s.controllers.clamped[l] << " clamped), " << s.controllers.rejected[l] << " rejected";
     separator = "; ";
   }
   return text.str();
@@ -96,8 +96,8 @@ int main(int argc, char** argv)
     const SwarmInputs inputs = readSwarmInputsFromBag(line.command_bag, config, line.ns);
     if (inputs.inputs.empty())
       std::cerr << kName << ": no inputs in " << line.command_bag << " for any vehicle (topics "
-                << swarmVehicleNamespace(line.ns, config.vehicles.front().name) << "/command/rotor_speeds, /setpoint, /cmd_vel, ...)"
-                << std::endl;
+                << swarmVehicleNamespace(line.ns, config.vehicles.front().name)
+                << "/command/rotor_speeds, /setpoint, /cmd_vel, ...)" << std::endl;
     if (!inputs.unread_topics.empty())
     {
       std::cerr << kName << ": not reading " << inputs.unread_topics.size()

@@ -416,8 +416,9 @@ constexpr int kLevelMessages = 20;
 
 SwarmConfig levelsConfig()
 {
-  std::string yaml = "vehicles: [p, v, s, a, r, w, x]\ncontroller: {enabled: true}\nground: {enabled: true}\n"
-                     "overrides:\n";
+  std::string yaml =
+      "vehicles: [p, v, s, a, r, w, x]\ncontroller: {enabled: true}\nground: {enabled: true}\n"
+      "overrides:\n";
   for (int i = 0; i < kLevelVehicles; ++i)
     yaml += std::string("  ") + kLevelNames[i] + ": {initial_position: [" + std::to_string(3 * i) +
             ", 0, 0], seed: " + std::to_string(200 + i) + (i == 6 ? ", controller: {enabled: false}" : "") + "}\n";
@@ -496,14 +497,14 @@ void writeLevels(const std::string& path, const SwarmConfig& config, bool bad)
   if (!bad)
     return;
   const ros::Time stamp = stampAt(ros::Time(0, 0), 1.05);
-  bag.write("/p/setpoint", stamp, setpoint(stamp, nan, "world"));                     // non-finite
-  bag.write("/v/cmd_vel", stamp, twist(nan, 0.5));                                    // non-finite
-  bag.write("/s/cmd_vel_stamped", stamp, stamped(stamp, "nowhere", 0.3, 0.4));        // unknown frame
-  bag.write("/a/attitude_target", stamp, attitude(stamp, false, "", nan));            // non-finite thrust
-  bag.write("/r/attitude_target", stamp, attitude(stamp, true, "map", hover_thrust)); // not the world frame
+  bag.write("/p/setpoint", stamp, setpoint(stamp, nan, "world"));                      // non-finite
+  bag.write("/v/cmd_vel", stamp, twist(nan, 0.5));                                     // non-finite
+  bag.write("/s/cmd_vel_stamped", stamp, stamped(stamp, "nowhere", 0.3, 0.4));         // unknown frame
+  bag.write("/a/attitude_target", stamp, attitude(stamp, false, "", nan));             // non-finite thrust
+  bag.write("/r/attitude_target", stamp, attitude(stamp, true, "map", hover_thrust));  // not the world frame
   bag.write("/w/cmd_rotor_speeds", stamp, rotorMessage(stamp, Eigen::Vector4d(700, -1, 700, 700)));  // negative
   bag.write("/x/command/rotor_speeds", stamp, rotorMessage(stamp, Eigen::Vector4d(700, -1, 700, 700)));
-  bag.write("/x/wind", stamp, wind(stamp, nan));                        // non-finite
+  bag.write("/x/wind", stamp, wind(stamp, nan));                          // non-finite
   bag.write("/x/external_wrench", stamp, wrench(stamp, 0.3, "nowhere"));  // unknown frame
 }
 
@@ -583,7 +584,8 @@ TEST(SwarmOffline, TakesEveryCommandLevelAndDisturbanceOfTheSwarmNode)
   std::vector<nav_msgs::Odometry> last(kLevelVehicles);
   for (int i = 0; i < kLevelVehicles; ++i)
   {
-    for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery(std::string("/") + kLevelNames[i] + "/odom")))
+    for (const rosbag::MessageInstance& m :
+         rosbag::View(bag, rosbag::TopicQuery(std::string("/") + kLevelNames[i] + "/odom")))
       last[i] = *m.instantiate<nav_msgs::Odometry>();
     EXPECT_GT(last[i].pose.pose.position.z, 0.2) << kLevelNames[i];
   }
