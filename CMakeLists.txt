@@ -345,7 +345,7 @@ if(CATKIN_ENABLE_TESTING)
     add_rostest(test/ros/levels_${scenario}.test DEPENDENCIES ${PROJECT_NAME}_node ${PROJECT_NAME}_controller)
   endforeach()
   # The swarm node: 20 vehicles in lockstep against a single node, real time, contacts,
-  # bad per-vehicle parameters, the command levels and per-vehicle wind, a mixed swarm
+  # bad per-vehicle parameters, the command levels and per-vehicle wind, one vehicle paused, a mixed swarm
   # (external and in-process controllers) in lockstep.
   foreach(model newton_euler euler_lagrange)
     add_rostest(test/ros/swarm_lockstep.test ARGS model:=${model} DEPENDENCIES ${PROJECT_NAME}_node ${PROJECT_NAME}_swarm)
@@ -355,7 +355,7 @@ if(CATKIN_ENABLE_TESTING)
     add_rostest(test/ros/swarm_lockstep_offline.test ARGS model:=${model}
       DEPENDENCIES ${PROJECT_NAME}_swarm ${PROJECT_NAME}_swarm_offline)
   endforeach()
-  foreach(scenario real_time nodelet crash push bad_parameters fleet levels)
+  foreach(scenario real_time nodelet crash push bad_parameters fleet levels pause)
   # swarm_mixed_lockstep.test (lockstep with in-process controllers) is not in the suite: it failed
   # 4 of 7 runs (a setpoint to the second swarm process not taken; cause not found). Run it by hand:
   #   rostest quadcopter_sim swarm_mixed_lockstep.test

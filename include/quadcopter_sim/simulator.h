@@ -66,6 +66,13 @@ class Simulator
 
   const State& state() const { return state_; }
   double time() const { return time_base_ + static_cast<double>(steps_since_time_base_) * options_.time_step; }
+  /// The time `extra_steps` steps after time(), computed as time() is (time_base + n *
+  /// time_step, one rounding), so a clock that counts steps the simulator did not take
+  /// (a held vehicle's, Vehicle::hold()) reads exactly what an unheld one reads.
+  double timeAfter(std::uint64_t extra_steps) const
+  {
+    return time_base_ + static_cast<double>(steps_since_time_base_ + extra_steps) * options_.time_step;
+  }
   std::uint64_t stepCount() const { return step_count_; }
   const Parameters& parameters() const { return params_; }
   const SimulatorOptions& options() const { return options_; }

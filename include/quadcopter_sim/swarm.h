@@ -135,9 +135,14 @@ class SwarmCoupling
   std::vector<std::string> takeEvents(std::size_t i);
   /// Every controller's counts, since the start (resets included).
   SwarmControllerCounters controllerCounters() const;
-  /// The simulated time of the last step seen [s] (the vehicles' time), at which the
-  /// inputs take effect.
+  /// The simulated time of the last step seen [s] (the clock of the vehicles,
+  /// Vehicle::time()).
   double time() const { return time_; }
+  /// Vehicle i's own simulated time at the last step seen (Vehicle::ownTime()), at which
+  /// the inputs of its controller take effect; its controller runs on this time, so a
+  /// pause of the vehicle trips none of its timeouts. Kept for vehicles with a
+  /// controller only (0 for the others).
+  double time(std::size_t i) const { return members_[i].time; }
   /// True from a crash to the vehicle's reset: its rotor command is held at zero.
   bool crashed(std::size_t i) const { return members_[i].crashed; }
   /// After Vehicle::reset() of vehicle i: not crashed, and its controller as at the
@@ -145,9 +150,12 @@ class SwarmCoupling
   void onReset(std::size_t i);
 
   /// Before every step: the controllers that are due command their vehicles; a
-  /// crashed vehicle's command is set to zero (whatever came from outside).
+  /// crashed vehicle's command is set to zero (whatever came from outside). The
+  /// controller of a paused vehicle (Vehicle::paused()) is not run and its period does
+  /// not advance: it goes on with the vehicle.
   void beforeStep(std::vector<Vehicle>& vehicles);
-  /// After every step: contacts found (sorted pairs), counted and answered.
+  /// After every step: contacts found (sorted pairs), counted and answered; a pair with
+  /// a paused vehicle is left out (not counted, not answered).
   void afterStep(std::vector<Vehicle>& vehicles);
 
   const SwarmContactOptions& contactOptions() const { return contact_options_; }
@@ -174,18 +182,20 @@ class SwarmCoupling
     bool started = false;  ///< armed once since the start or the reset: it commands the vehicle
     bool crashed = false;
     int phase = 0;  ///< steps since the controller last ran, modulo its period
+    double time = 0.0;  ///< the vehicle's own time at the last step seen (with a controller)
     std::uint64_t contacts = 0;
     /// Counts of the controllers replaced at resets.
     std::array<InputCounters, kCommandLevelCount> retired;
   };
 
-  /// Runs `input` on vehicle i's controller (refused without one, or crashed) and
-  /// starts the controller when the input armed it.
+  /// Runs `input` (controller, own time) on vehicle i's controller (refused without
+  /// one, or crashed) and starts the controller when the input armed it.
   template <class Input>
   InputResult forward(std::size_t i, CommandLevel level, Input&& input);
   void crash(std::size_t i, Vehicle& vehicle);
 
   std::vector<Member> members_;
+  std::vector<std::size_t> controlled_;  ///< the members with a controller
   double time_ = 0.0;
   std::uint64_t without_controller_ = 0;
   SwarmContactOptions contact_options_;

@@ -136,6 +136,7 @@ struct VehicleCounters
   std::uint64_t numerical_failures = 0;  ///< Simulator::numericalFailures()
   std::uint64_t singular_steps = 0;      ///< Simulator::singularSteps()
   std::uint64_t bound_excursions = 0;    ///< times the state left the bounds in flight
+  std::uint64_t held_steps = 0;          ///< steps held while paused (not in `steps`)
 };
 
 /// The outputs of one step: the true state and the sensor samples that were due.
@@ -169,6 +170,20 @@ struct VehicleSample
 ///   3. Simulator::step() (eqs. (9)-(11), or (13)-(20) corrected, with RK4);
 ///   4. bounds: the new state checked against limits.
 /// Inputs between steps take effect at the next step.
+///
+/// Pause (setPaused()): a paused vehicle's step() holds it instead: nothing of the
+/// above runs, the state stays bit for bit, and only the front end's clock counts on
+/// (heldSteps()). Two clocks follow from it:
+///   - the clock of the front end, time() and stepCount(): every step, held or not
+///     (a swarm's vehicles all read the same time; stamps and the output schedule);
+///   - the vehicle's own simulated time, ownTime() and ownStepCount(): the steps it
+///     was integrated only. Everything measured in simulated time runs on it: the
+///     watchdog, the wrench's duration, commandAge(), an in-process controller's
+///     timeouts. So a pause of any length trips none of them, and after it the vehicle
+///     goes on exactly as if the held steps had not been.
+/// Inputs while paused are taken as always (a command, wind, a wrench, setState(),
+/// reset()) and act once it runs again; it stays paused. sample() draws nothing while
+/// paused (a front end publishes nothing of a paused vehicle).
 class Vehicle
 {
  public:
@@ -233,11 +248,28 @@ class Vehicle
   void setNoiseEnabled(bool enabled) { noise_enabled_ = enabled; }
   bool noiseEnabled() const { return noise_enabled_; }
 
+  /// Pauses (true) or resumes (false) this vehicle (see the class comment). Not paused
+  /// at construction; reset() and setState() keep the switch.
+  void setPaused(bool paused) { paused_ = paused; }
+  bool paused() const { return paused_; }
+
   // --- stepping and sampling ----------------------------------------------------
-  /// One physics step (see the class comment).
-  StepEvents step();
+  /// One physics step (see the class comment); while paused, hold() instead (no events).
+  StepEvents step()
+  {
+    if (paused_)
+    {
+      hold();
+      return StepEvents();
+    }
+    return integrate();
+  }
+  /// One step of the front end's clock without the vehicle: time() and stepCount()
+  /// advance, the state, the own time and everything measured in it do not.
+  void hold() { ++held_steps_; }
   /// The outputs due at the current step: the state, an IMU sample when due.imu, a
-  /// noisy odometry sample when due.odometry_sensor. Call it exactly once for each step
+  /// noisy odometry sample when due.odometry_sensor. While paused no sample is taken
+  /// (has_imu and has_odometry_sensor false, no random number drawn). Call it exactly once for each step
   /// with outputs due, in step order: each sample advances its noise model, so the
   /// same seed gives the same samples in every front end (the node's historic order:
   /// the IMU first, then the odometry sensor). The other flags of `due` are ignored.
@@ -248,10 +280,20 @@ class Vehicle
 
   // --- state and status ---------------------------------------------------------
   const State& state() const { return simulator_.state(); }
-  /// Simulated time [s]: time_step x steps since construction.
-  double time() const { return simulator_.time(); }
-  /// Physics steps since construction (not reset by reset()); the output schedule's step.
-  std::uint64_t stepCount() const { return simulator_.stepCount(); }
+  /// Simulated time of the front end's clock [s]: time_step x steps since construction,
+  /// held steps included (the stamps of the outputs).
+  double time() const { return simulator_.timeAfter(held_steps_); }
+  /// Steps since construction, held steps included (not reset by reset()); the output
+  /// schedule's step.
+  std::uint64_t stepCount() const { return simulator_.stepCount() + held_steps_; }
+  /// The vehicle's own simulated time [s]: time_step x steps integrated (time() without
+  /// the held steps, computed as an unpaused vehicle's time() is, so bit for bit the
+  /// same). The watchdog, the wrench and an in-process controller run on it.
+  double ownTime() const { return simulator_.time(); }
+  /// Steps integrated since construction (stepCount() without the held steps).
+  std::uint64_t ownStepCount() const { return simulator_.stepCount(); }
+  /// Steps held while paused since construction.
+  std::uint64_t heldSteps() const { return held_steps_; }
   /// The command in use (after clamping; zero after a timeout) [rad/s].
   const Eigen::Vector4d& command() const { return simulator_.command(); }
   const Eigen::Vector3d& wind() const { return wind_; }
@@ -259,7 +301,7 @@ class Vehicle
   bool wrenchActive() const { return wrench_.active; }
   /// True from a watchdog timeout to the next accepted command.
   bool timedOut() const { return timed_out_; }
-  /// Simulated time since the last accepted command (or start, reset, set_state) [s].
+  /// Own simulated time since the last accepted command (or start, reset, set_state) [s].
   double commandAge() const { return simulator_.time() - last_command_time_; }
   /// Accelerometer truth R^T (d^2 xi/dt^2 + g e_z) at the current state [m/s^2].
   Eigen::Vector3d specificForce() const { return simulator_.specificForce(); }
@@ -300,6 +342,8 @@ class Vehicle
   std::string checkBounds(const Eigen::Vector3d& position, const Eigen::Vector3d& velocity,
                           const Eigen::Vector3d& body_rates) const;
   InputResult reject(std::string reason, std::uint64_t* counter);
+  /// step() of a vehicle that is not paused.
+  StepEvents integrate();
 
   // What step() reads comes first, together, so that a swarm stepping many vehicles
   // touches a few cache lines of each (the noise models' generators are 28 kB).
@@ -310,6 +354,8 @@ class Vehicle
   double max_position2_, max_velocity2_, max_body_rate2_;  ///< squared limits
   bool timed_out_ = false;
   bool out_of_bounds_ = false;
+  bool paused_ = false;
+  std::uint64_t held_steps_ = 0;  ///< steps of the front end's clock held while paused
   /// The disturbance given to the simulator may be stale: wind or wrench changed, or
   /// a wrench acts (it turns with the attitude, in one of the two frames).
   bool disturbance_dirty_ = true;

@@ -1,5 +1,6 @@
 #include "quadcopter_sim/swarm.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -64,6 +65,8 @@ SwarmCoupling::SwarmCoupling(const std::vector<SwarmVehicleSetup>& setups, const
         throw std::invalid_argument("vehicle " + v.name + ": " + error.what());
       }
     }
+    if (m.controller)
+      controlled_.push_back(members_.size());
     members_.push_back(std::move(m));
   }
   if (contacts.enabled)
@@ -92,7 +95,8 @@ InputResult SwarmCoupling::forward(std::size_t i, CommandLevel level, Input&& in
   }
   if (m.crashed)
     return m.controller->reject(level, "the vehicle has crashed into another one; reset it first");
-  InputResult result = input(*m.controller);
+  // At the vehicle's own simulated time (a paused vehicle's stands still).
+  InputResult result = input(*m.controller, m.time);
   if (!m.started && m.controller->armed())
   {
     // Armed for the first time (since the start or the reset): the controller runs
@@ -119,43 +123,43 @@ SetpointStatus SwarmCoupling::setSetpoint(std::size_t i, const Setpoint& setpoin
 
 InputResult SwarmCoupling::setPosition(std::size_t i, const Setpoint& setpoint)
 {
-  return forward(i, CommandLevel::kPosition, [&](FlightController& c) { return c.setPosition(time_, setpoint); });
+  return forward(i, CommandLevel::kPosition, [&](FlightController& c, double t) { return c.setPosition(t, setpoint); });
 }
 
 InputResult SwarmCoupling::setVelocity(std::size_t i, const VelocityCommand& command)
 {
-  return forward(i, CommandLevel::kVelocity, [&](FlightController& c) { return c.setVelocity(time_, command); });
+  return forward(i, CommandLevel::kVelocity, [&](FlightController& c, double t) { return c.setVelocity(t, command); });
 }
 
 InputResult SwarmCoupling::setAttitude(std::size_t i, const AttitudeSetpoint& target)
 {
-  return forward(i, CommandLevel::kAttitude, [&](FlightController& c) { return c.setAttitude(time_, target); });
+  return forward(i, CommandLevel::kAttitude, [&](FlightController& c, double t) { return c.setAttitude(t, target); });
 }
 
 InputResult SwarmCoupling::setBodyRates(std::size_t i, const RateSetpoint& target)
 {
-  return forward(i, CommandLevel::kBodyRates, [&](FlightController& c) { return c.setBodyRates(time_, target); });
+  return forward(i, CommandLevel::kBodyRates, [&](FlightController& c, double t) { return c.setBodyRates(t, target); });
 }
 
 InputResult SwarmCoupling::setRotorSpeeds(std::size_t i, const Eigen::Vector4d& rotor_speeds)
 {
   return forward(i, CommandLevel::kRotorSpeeds,
-                 [&](FlightController& c) { return c.setRotorSpeeds(time_, rotor_speeds); });
+                 [&](FlightController& c, double t) { return c.setRotorSpeeds(t, rotor_speeds); });
 }
 
 InputResult SwarmCoupling::reject(std::size_t i, CommandLevel level, const std::string& reason)
 {
-  return forward(i, level, [&](FlightController& c) { return c.reject(level, reason); });
+  return forward(i, level, [&](FlightController& c, double) { return c.reject(level, reason); });
 }
 
 InputResult SwarmCoupling::arm(std::size_t i)
 {
-  return forward(i, CommandLevel::kNone, [&](FlightController& c) { return c.arm(time_); });
+  return forward(i, CommandLevel::kNone, [&](FlightController& c, double t) { return c.arm(t); });
 }
 
 InputResult SwarmCoupling::disarm(std::size_t i)
 {
-  return forward(i, CommandLevel::kNone, [&](FlightController& c) { return c.disarm(time_); });
+  return forward(i, CommandLevel::kNone, [&](FlightController& c, double t) { return c.disarm(t); });
 }
 
 std::vector<std::string> SwarmCoupling::takeEvents(std::size_t i)
@@ -221,14 +225,17 @@ void SwarmCoupling::beforeStep(std::vector<Vehicle>& vehicles)
         vehicles[i].setCommand(Eigen::Vector4d::Zero());
       continue;
     }
-    if (!m.controller || !m.started)
+    // Paused: its controller stands still with it (no update, its period's phase
+    // kept), so the vehicle goes on after the pause as if it had not been.
+    if (!m.controller || !m.started || vehicles[i].paused())
       continue;
     if (m.phase == 0)
     {
-      // From the true state, at the vehicle's simulated time. Disarmed (on request, or
-      // landed) the output is zero rotor speeds; never armed, the vehicle keeps its
+      // From the true state, at the vehicle's own simulated time. Disarmed (on request,
+      // or landed) the output is zero rotor speeds; never armed, the vehicle keeps its
       // initial command (FlightOutput::active false).
-      const FlightOutput output = m.controller->update(vehicles[i].time(), vehicles[i].state());
+      m.time = vehicles[i].ownTime();
+      const FlightOutput output = m.controller->update(m.time, vehicles[i].state());
       if (output.active)
         vehicles[i].setCommand(output.rotor_speeds);
     }
@@ -244,7 +251,7 @@ void SwarmCoupling::crash(std::size_t i, Vehicle& vehicle)
     return;
   m.crashed = true;
   if (m.controller)
-    m.controller->disarm(time_);
+    m.controller->disarm(m.time);
   vehicle.setCommand(Eigen::Vector4d::Zero());  // the rotors stop (with motor lag they spin down); it falls
   ++crash_count_;
 }
@@ -253,12 +260,21 @@ void SwarmCoupling::afterStep(std::vector<Vehicle>& vehicles)
 {
   if (!vehicles.empty())
     time_ = vehicles.front().time();
+  // The time of the controllers' inputs until the next step.
+  for (const std::size_t i : controlled_)
+    members_[i].time = vehicles[i].ownTime();
   if (!finder_)
     return;
   for (std::size_t i = 0; i < members_.size(); ++i)
     positions_[i] = vehicles[i].state().position;
   previous_contacts_.swap(contacts_);
   finder_->find(positions_, &contacts_);
+  // A paused vehicle is out of the world while it is held: no contact with it is
+  // counted or answered (an answer would change the state that it holds).
+  contacts_.erase(std::remove_if(contacts_.begin(), contacts_.end(),
+                                 [&vehicles](const ContactPair& pair)
+                                 { return vehicles[pair.first].paused() || vehicles[pair.second].paused(); }),
+                  contacts_.end());
 
   // Contacts begun: in contacts_ but not in previous_contacts_ (both sorted).
   auto previous = previous_contacts_.begin();

@@ -385,7 +385,7 @@ void Vehicle::updateDisturbance()
   disturbance_dirty_ = wrench_.active;
 }
 
-StepEvents Vehicle::step()
+StepEvents Vehicle::integrate()
 {
   StepEvents events;
   if (command_timeout_ > 0.0 && !timed_out_ &&
@@ -426,7 +426,7 @@ StepEvents Vehicle::step()
         why = beyond("body rates", s.body_rates.stableNorm(), "max_body_rate", l.max_body_rate, "rad/s");
       if (why.empty())  // squared and plain norms rounded to opposite sides of a bound
         why = "at a bound of limits/*";
-      bound_excursion_ = "the state left the plausibility bounds at t = " + show(simulator_.time()) + " s: " + why;
+      bound_excursion_ = "the state left the plausibility bounds at t = " + show(time()) + " s: " + why;
     }
   }
   out_of_bounds_ = outside;
@@ -436,9 +436,17 @@ StepEvents Vehicle::step()
 void Vehicle::sample(const DueOutputs& due, VehicleSample* out)
 {
   const State& s = simulator_.state();
-  out->step = simulator_.stepCount();
-  out->time = simulator_.time();
+  out->step = stepCount();
+  out->time = time();
   out->state = s;
+  if (paused_)
+  {
+    // Held: no sample, so the noise models go on after the pause where they stopped.
+    out->noisy = noise_enabled_;
+    out->has_imu = false;
+    out->has_odometry_sensor = false;
+    return;
+  }
   // The sensor models advance one sample per output (their rates are the output
   // rates), the IMU first, as the node has always done.
   out->noisy = noise_enabled_;
@@ -479,6 +487,7 @@ VehicleCounters Vehicle::counters() const
 {
   VehicleCounters c = counters_;
   c.steps = simulator_.stepCount();
+  c.held_steps = held_steps_;
   c.numerical_failures = simulator_.numericalFailures();
   c.singular_steps = simulator_.singularSteps();
   return c;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <stdexcept>
 #include <utility>
@@ -201,7 +202,7 @@ void Engine::begin()
   publishClock();
 }
 
-void Engine::apply(EngineInput& input)
+void Engine::apply(EngineInput& input, std::uint64_t step)
 {
   if (input.kind == EngineInput::Kind::kCall)
   {
@@ -210,6 +211,13 @@ void Engine::apply(EngineInput& input)
     return;
   }
   Vehicle& v = vehicles_[input.vehicle];
+  if (input.period && v.paused())
+  {
+    // Lockstep: a period's command of a paused vehicle is for a period of its own that
+    // has not come yet; the pacer queues it again when the vehicle runs again.
+    held_commands_.push_back(Queue::Entry { step, std::move(input) });
+    return;
+  }
   const NamedLog& log = logs_[input.vehicle];
   const bool was_timed_out = v.timedOut();
   const InputResult result = v.setCommand(input.command);
@@ -299,6 +307,8 @@ void Engine::emit(std::uint64_t step, const std::chrono::steady_clock::time_poin
     VehicleOutput& out = output_.vehicles[i];
     out.due = group_due_[group_of_[i]];
     out.due.clock = false;
+    if (vehicles_[i].paused())
+      out.due = DueOutputs();  // held: nothing of its own, no sample drawn
     if (out.any())
     {
       // The sensor models advance one sample per output, in step order, so a seed
@@ -347,7 +357,7 @@ void Engine::advance(std::uint64_t target, const std::chrono::steady_clock::time
       {
         Queue::Entry entry = std::move(pending_.front());
         pending_.pop_front();
-        apply(entry.input);
+        apply(entry.input, entry.step);
       }
       next_output = nextOutputStep(steps_);  // an input may have switched the markers
     }
@@ -379,7 +389,7 @@ void Engine::applyDue()
   {
     Queue::Entry entry = std::move(pending_.front());
     pending_.pop_front();
-    apply(entry.input);
+    apply(entry.input, entry.step);
   }
 }
 
@@ -391,6 +401,28 @@ void Engine::pauseNow(bool paused)
   if (pacer_)
     pacer_->onPause(*this, paused);
   logs_.front().info("%s", paused ? "paused" : "running");
+}
+
+void Engine::pauseVehicleNow(std::size_t vehicle, bool paused)
+{
+  Vehicle& v = vehicles_.at(vehicle);
+  if (v.paused() == paused)
+    return;
+  v.setPaused(paused);
+  if (pacer_)
+    pacer_->onVehiclePause(*this, vehicle, paused);
+  logs_[vehicle].info("%s at simulated time %.6f s (its own %.6f s)", paused ? "paused" : "running", v.time(),
+                      v.ownTime());
+}
+
+std::vector<Engine::Queue::Entry> Engine::takeHeldCommands(std::size_t vehicle)
+{
+  std::vector<Queue::Entry> taken;
+  auto keep = std::stable_partition(held_commands_.begin(), held_commands_.end(),
+                                    [vehicle](const Queue::Entry& e) { return e.input.vehicle != vehicle; });
+  std::move(keep, held_commands_.end(), std::back_inserter(taken));
+  held_commands_.erase(keep, held_commands_.end());
+  return taken;
 }
 
 void Engine::enableMarkers(bool on)
@@ -416,6 +448,17 @@ void Engine::setPaused(bool paused)
         engine.pauseNow(paused);
         return true;
       });
+}
+
+void Engine::setVehiclePaused(std::size_t vehicle, bool paused)
+{
+  call<bool>(
+      [vehicle, paused](Engine& engine)
+      {
+        engine.pauseVehicleNow(vehicle, paused);
+        return true;
+      },
+      5.0, vehicle);
 }
 
 InputResult Engine::setRealTimeFactor(double factor)

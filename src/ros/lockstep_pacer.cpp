@@ -10,7 +10,11 @@ namespace quadcopter_sim
 namespace ros_layer
 {
 LockstepPacer::LockstepPacer(std::uint64_t period_steps, std::size_t vehicles)
-  : period_steps_(std::max<std::uint64_t>(1, period_steps)), next_period_(vehicles, 0), needs_command_(vehicles, true)
+  : period_steps_(std::max<std::uint64_t>(1, period_steps))
+  , next_period_(vehicles, 0)
+  , needs_command_(vehicles, true)
+  , paused_(vehicles, false)
+  , paused_at_(vehicles, 0)
 {
 }
 
@@ -31,16 +35,67 @@ std::uint64_t LockstepPacer::stamp(const EngineInput& input, std::uint64_t open)
   // `open` is the start of the period that runs next (the physics thread commits
   // whole periods).
   std::uint64_t& next = next_period_[input.vehicle];
-  next = std::max(next, (open + period_steps_ - 1) / period_steps_);
+  // Paused: the periods of its own time, which stands still at the period it was paused
+  // at (the command waits; onVehiclePause() moves it when the vehicle runs again).
+  const std::uint64_t first = paused_[input.vehicle] ? paused_at_[input.vehicle] : (open + period_steps_ - 1) / period_steps_;
+  next = std::max(next, first);
   return (next++) * period_steps_;
 }
 
 bool LockstepPacer::ready(std::uint64_t period) const
 {
+  bool needed = false;  // some vehicle needs commands
+  bool running = false;  // of those, one is not paused
   for (std::size_t i = 0; i < next_period_.size(); ++i)
-    if (needs_command_[i] && next_period_[i] <= period)
+  {
+    if (!needs_command_[i])
+      continue;
+    needed = true;
+    if (paused_[i])
+      continue;
+    running = true;
+    if (next_period_[i] <= period)
       return false;
-  return true;
+  }
+  return running || !needed;
+}
+
+void LockstepPacer::onVehiclePause(Engine& engine, std::size_t vehicle, bool paused)
+{
+  if (vehicle >= next_period_.size())
+    return;
+  const std::uint64_t period = engine.steps() / period_steps_;
+  if (paused)
+  {
+    engine.queue().locked(
+        [&]
+        {
+          paused_[vehicle] = true;
+          paused_at_[vehicle] = period;
+        });
+    return;
+  }
+  const auto own = [vehicle](const Engine::Queue::Entry& e)
+  { return e.input.kind == EngineInput::Kind::kCommand && e.input.period && e.input.vehicle == vehicle; };
+  std::vector<Engine::Queue::Entry> held = engine.takeHeldCommands(vehicle);
+  engine.queue().restampIf(own, std::move(held),
+                           [&](std::vector<Engine::Queue::Entry>& waiting)
+                           {
+                             paused_[vehicle] = false;
+                             if (!needs_command_[vehicle])
+                               return;  // not a period's command: at once, in order
+                             // Its commands are for the periods of its own time up to next
+                             // (stamp() counted them from the period it was paused at), one
+                             // each, in their order; they move by the periods it was paused.
+                             const std::uint64_t from = paused_at_[vehicle];
+                             const std::uint64_t shift = period - std::min(period, from);
+                             std::uint64_t& next = next_period_[vehicle];
+                             next = std::max(next, from);
+                             std::uint64_t own_period = next - std::min<std::uint64_t>(next, waiting.size());
+                             for (Engine::Queue::Entry& e : waiting)
+                               e.step = (own_period++ + shift) * period_steps_;
+                             next += shift;
+                           });
 }
 
 void LockstepPacer::onReset(Engine& engine, std::size_t vehicle)
@@ -53,7 +108,13 @@ void LockstepPacer::onReset(Engine& engine, std::size_t vehicle)
       [vehicle](const Engine::Queue::Entry& e)
       { return e.input.kind == EngineInput::Kind::kCommand && e.input.period && e.input.vehicle == vehicle; },
       &dropped);
-  engine.queue().locked([&] { next_period_[vehicle] = period; });
+  (void)engine.takeHeldCommands(vehicle);  // those of a paused vehicle, as the queued ones
+  engine.queue().locked(
+      [&]
+      {
+        next_period_[vehicle] = period;
+        paused_at_[vehicle] = period;  // paused: its own time starts again from here
+      });
 }
 
 void LockstepPacer::run(Engine& engine, const std::atomic<bool>& running)

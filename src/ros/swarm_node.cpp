@@ -154,6 +154,12 @@ SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_n
         "reset", [this, i](std_srvs::Empty::Request&, std_srvs::Empty::Response&) { return onVehicleReset(i); });
     io.set_state_srv = sim_nh.advertiseService<SetState::Request, SetState::Response>(
         "set_state", [this, i](SetState::Request& q, SetState::Response& r) { return onSetState(i, q, r); });
+    // This vehicle alone: its own time stands still, the swarm's clock runs on.
+    io.pause_srv = sim_nh.advertiseService<std_srvs::Empty::Request, std_srvs::Empty::Response>(
+        "pause", [this, i](std_srvs::Empty::Request&, std_srvs::Empty::Response&) { return onVehiclePause(i, true); });
+    io.unpause_srv = sim_nh.advertiseService<std_srvs::Empty::Request, std_srvs::Empty::Response>(
+        "unpause",
+        [this, i](std_srvs::Empty::Request&, std_srvs::Empty::Response&) { return onVehiclePause(i, false); });
   }
   contacts_pub_ = private_nh_.advertise<std_msgs::UInt64>("contacts", 1, true);
   contacts_pub_.publish(boost::make_shared<std_msgs::UInt64>());
@@ -416,6 +422,20 @@ bool SwarmNode::onVehicleReset(std::size_t vehicle)
   return true;
 }
 
+bool SwarmNode::onVehiclePause(std::size_t vehicle, bool paused)
+{
+  try
+  {
+    engine_->setVehiclePaused(vehicle, paused);
+  }
+  catch (const EngineTimeout& e)
+  {
+    engine_->log(vehicle).error("%s: %s", paused ? "pause" : "unpause", e.what());
+    return false;
+  }
+  return true;
+}
+
 bool SwarmNode::onReset(std_srvs::Empty::Request&, std_srvs::Empty::Response&)
 {
   engine_->call<bool>(
@@ -464,6 +484,8 @@ void SwarmNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status)
     SwarmControllerCounters controllers;
     bool paused = false;
     std::string excursion;
+    std::string paused_vehicles;  ///< the names of the paused vehicles, comma-separated
+    std::uint64_t paused_count = 0;
   };
   Snapshot s;
   try
@@ -488,6 +510,12 @@ void SwarmNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status)
             r.rejected_disturbances += c.rejected_disturbances;
             r.numerical_failures += c.numerical_failures;
             r.crashed += coupling_.crashed(i) ? 1 : 0;
+            if (engine.vehicle(i).paused())
+            {
+              ++r.paused_count;
+              if (r.paused_vehicles.size() < 200)  // a readable line; the count says how many
+                r.paused_vehicles += (r.paused_vehicles.empty() ? "" : ", ") + coupling_.name(i);
+            }
             if (r.excursion.empty() && !engine.vehicle(i).boundExcursion().empty())
               r.excursion = coupling_.name(i) + ": " + engine.vehicle(i).boundExcursion();
           }
@@ -507,11 +535,17 @@ void SwarmNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status)
   else if (s.crashed > 0)
     status.summary(diagnostic_msgs::DiagnosticStatus::WARN, std::to_string(s.crashed) + " vehicles crashed");
   else
-    status.summary(diagnostic_msgs::DiagnosticStatus::OK, s.paused ? "paused" : "running");
+    status.summary(diagnostic_msgs::DiagnosticStatus::OK,
+                   s.paused ? std::string("paused")
+                   : s.paused_count > 0
+                       ? "running, " + std::to_string(s.paused_count) + " vehicles paused: " + s.paused_vehicles
+                       : std::string("running"));
   status.add("vehicles", engine_->size());
   status.add("fleet size", config_.fleet_size);
   status.add("time mode", pacer_->description());
   status.add("paused", s.paused);
+  status.add("paused vehicles", s.paused_count);
+  status.add("paused vehicle names", s.paused_vehicles);
   status.add("simulated time [s]", s.time);
   status.add("physics steps", s.steps);
   status.add("schedule resets", s.schedule_resets);

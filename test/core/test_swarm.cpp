@@ -4,6 +4,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -431,6 +432,269 @@ TEST(Swarm, PushExchangesMomentumElastically)
     EXPECT_NEAR(b.velocity.x(), ((mass_b - mass_a) * -1.0 + 2.0 * mass_a * 1.0) / total, kMomentumTolerance);
     EXPECT_GE(b.position.x() - a.position.x(), 0.6);  // they bounced apart
   }
+}
+
+// --- one vehicle paused ---------------------------------------------------------
+
+/// The swarm of the pause tests: "cmd" flown by rotor commands from outside (noisy IMU
+/// and odometry sensor, a command watchdog, a timed wrench), "ctl" by its in-process
+/// controller at the velocity level (with its timeouts), "other" by rotor commands.
+std::vector<SwarmVehicleSetup> pauseSwarm(DynamicsModel model)
+{
+  std::vector<SwarmVehicleSetup> setups = { vehicleAt("cmd", Eigen::Vector3d(0, 0, 5)),
+                                            vehicleAt("ctl", Eigen::Vector3d(5, 0, 0)),
+                                            vehicleAt("other", Eigen::Vector3d(-5, 0, 5)) };
+  for (std::size_t i = 0; i < setups.size(); ++i)
+  {
+    VehicleConfig& c = setups[i].vehicle;
+    c.options.model = model;
+    c.seed = 11 + i;
+    c.imu_noise.gyroscope.noise_density.setConstant(1e-3);
+    c.imu_noise.gyroscope.bias_random_walk.setConstant(1e-4);
+    c.imu_noise.gyroscope.turn_on_bias_stddev.setConstant(0.01);
+    c.imu_noise.accelerometer.noise_density.setConstant(2e-3);
+    c.imu_noise.accelerometer.bias_random_walk.setConstant(2e-4);
+    c.odometry_noise.position_noise.setConstant(1e-3);
+    c.odometry_noise.linear_velocity_noise.setConstant(1e-2);
+    c.outputs.odometry_sensor_enabled = true;
+    c.outputs.odometry_sensor = 50.0;  // with imu 200 Hz, odom 100 Hz: the outputs repeat every 20 steps
+    c.command_timeout = 0.05;
+    c.wrench_duration = 0.3;
+    if (i != 1)
+      c.initial_state.rotor_speeds.setConstant(c.params.hoverRotorSpeed());
+  }
+  setups[1].controller_enabled = true;
+  setups[1].flight.velocity_timeout = 0.5;
+  setups[1].flight.hold_timeout = 1.0;
+  return setups;
+}
+
+/// The inputs of vehicle i at its own step j (a function of j alone, so a paused
+/// vehicle gets after the pause what it would have got without it).
+void pauseSwarmInputs(Swarm* swarm, std::size_t i, std::uint64_t j)
+{
+  Vehicle& v = swarm->vehicle(i);
+  const double phase = 0.01 * static_cast<double>(j) + static_cast<double>(i);
+  if (i == 1)
+  {
+    if (j % 200 == 0)  // within the velocity timeout (0.5 s)
+    {
+      VelocityCommand command;
+      command.velocity = Eigen::Vector3d(0.3 * std::sin(phase), 0.2, 0.3 * std::cos(phase));
+      command.yaw_rate = 0.1;
+      ASSERT_TRUE(swarm->coupling().setVelocity(i, command).applied());
+    }
+    return;
+  }
+  if (j % 10 == 0)  // within the watchdog (0.05 s)
+  {
+    const double hover = v.config().params.hoverRotorSpeed();
+    const Eigen::Vector4d command(hover * (1.0 + 0.02 * std::sin(phase)), hover * (1.0 + 0.02 * std::cos(phase)),
+                                  hover * (1.0 - 0.02 * std::sin(phase)), hover * (1.0 + 0.01 * std::sin(2 * phase)));
+    ASSERT_TRUE(v.setCommand(command).applied());
+  }
+  if (i == 0 && j == 300)  // acting across the pause (0.3 s, to own step 600)
+  {
+    ASSERT_TRUE(
+        v.applyWrench(Eigen::Vector3d(0.2, -0.1, 0.0), Eigen::Vector3d(0, 0, 1e-3), WrenchFrame::kBody).applied());
+  }
+}
+
+/// Runs the pause swarm for `steps` steps; vehicle `paused` (none when >= 3) is paused
+/// from step `from` for `length` steps, and gets the inputs of its own step `from`
+/// halfway through the pause (kept for when it runs again). The samples after each step.
+std::vector<std::vector<VehicleSample>> runPauseSwarm(DynamicsModel model, std::uint64_t steps, std::size_t paused,
+                                                      std::uint64_t from, std::uint64_t length)
+{
+  Swarm swarm(pauseSwarm(model));
+  std::vector<std::vector<VehicleSample>> samples;
+  for (std::uint64_t s = 0; s < steps; ++s)
+  {
+    if (paused < swarm.size())
+    {
+      if (s == from)
+        swarm.vehicle(paused).setPaused(true);
+      if (s == from + length / 2)
+        pauseSwarmInputs(&swarm, paused, from);
+      if (s == from + length)
+        swarm.vehicle(paused).setPaused(false);
+    }
+    for (std::size_t i = 0; i < swarm.size(); ++i)
+    {
+      const Vehicle& v = swarm.vehicle(i);
+      const bool sent_while_paused = i == paused && s >= from + length && v.ownStepCount() == from;
+      if (!v.paused() && !sent_while_paused)
+        pauseSwarmInputs(&swarm, i, v.ownStepCount());
+    }
+    swarm.step();
+    samples.emplace_back(swarm.size());
+    for (std::size_t i = 0; i < swarm.size(); ++i)
+      swarm.vehicle(i).sampleDue(&samples.back()[i]);
+  }
+  for (std::size_t i = 0; i < swarm.size(); ++i)
+    EXPECT_EQ(swarm.vehicle(i).counters().command_timeouts, 0u) << swarm.coupling().name(i);
+  EXPECT_EQ(swarm.coupling().controller(1).level(), CommandLevel::kVelocity) << "a timeout tripped";
+  return samples;
+}
+
+/// The values of two samples, bit for bit (not their step and time).
+::testing::AssertionResult sameValues(const VehicleSample& a, const VehicleSample& b)
+{
+  const bool same =
+      a.state.position == b.state.position && a.state.velocity == b.state.velocity &&
+      a.state.orientation.coeffs() == b.state.orientation.coeffs() && a.state.body_rates == b.state.body_rates &&
+      a.state.rotor_speeds == b.state.rotor_speeds && a.has_imu == b.has_imu &&
+      a.has_odometry_sensor == b.has_odometry_sensor &&
+      (!a.has_imu || (a.imu.angular_velocity == b.imu.angular_velocity &&
+                      a.imu.linear_acceleration == b.imu.linear_acceleration &&
+                      a.imu.orientation.coeffs() == b.imu.orientation.coeffs() &&
+                      a.imu.gyroscope_bias == b.imu.gyroscope_bias)) &&
+      (!a.has_odometry_sensor || (a.odometry_sensor.position == b.odometry_sensor.position &&
+                                  a.odometry_sensor.linear_velocity == b.odometry_sensor.linear_velocity &&
+                                  a.odometry_sensor.orientation.coeffs() == b.odometry_sensor.orientation.coeffs()));
+  if (same)
+    return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "samples of steps " << a.step << " and " << b.step << " differ (position "
+                                       << a.state.position.transpose() << " vs " << b.state.position.transpose() << ")";
+}
+
+/// The states of two samples, bit for bit.
+::testing::AssertionResult sameState(const VehicleSample& a, const VehicleSample& b)
+{
+  VehicleSample a_state = a, b_state = b;
+  a_state.has_imu = b_state.has_imu = a_state.has_odometry_sensor = b_state.has_odometry_sensor = false;
+  return sameValues(a_state, b_state);
+}
+
+TEST(SwarmPause, APausedVehicleGoesOnBitIdenticallyShiftedByThePauseAndTheOthersAsWithoutIt)
+{
+  constexpr std::uint64_t kFrom = 400, kAfter = 2000;
+  // A pause of a whole number of output periods (20 steps: the samples too are those of
+  // the run without it), and one of no whole number of control periods either (10
+  // steps: the states).
+  std::vector<std::pair<DynamicsModel, std::uint64_t>> cases;
+  for (const DynamicsModel model : { DynamicsModel::kNewtonEuler, DynamicsModel::kEulerLagrange })
+    for (const std::uint64_t length : { 1500, 1503 })
+      cases.emplace_back(model, length);
+  for (const auto& [model, length] : cases)
+  {
+    const bool samples_too = length % 20 == 0;
+    const auto reference = runPauseSwarm(model, kFrom + length + kAfter, 3, 0, 0);
+    for (const std::size_t paused : { std::size_t { 0 }, std::size_t { 1 } })
+    {
+      SCOPED_TRACE(std::string(toString(model)) + ", vehicle " + std::to_string(paused) + " paused for " +
+                   std::to_string(length) + " steps");
+      const auto run = runPauseSwarm(model, kFrom + length + kAfter, paused, kFrom, length);
+      ASSERT_EQ(run.size(), reference.size());
+      std::size_t imu_after = 0;
+      for (std::uint64_t t = 0; t < run.size(); ++t)  // run[t]: after swarm step t + 1
+      {
+        for (std::size_t i = 0; i < 3; ++i)
+        {
+          const VehicleSample& got = run[t][i];
+          // The stamps are the swarm's, always.
+          ASSERT_EQ(got.step, reference[t][i].step);
+          ASSERT_EQ(got.time, reference[t][i].time);
+          if (i != paused || t + 1 <= kFrom)
+            ASSERT_TRUE(sameValues(got, reference[t][i])) << "vehicle " << i << " at step " << t + 1;
+          else if (t + 1 <= kFrom + length)
+          {
+            // Held: the state of its pause, bit for bit, and no sensor sample.
+            ASSERT_EQ(got.state.position, reference[kFrom - 1][i].state.position) << "step " << t + 1;
+            ASSERT_EQ(got.state.velocity, reference[kFrom - 1][i].state.velocity);
+            ASSERT_EQ(got.state.orientation.coeffs(), reference[kFrom - 1][i].state.orientation.coeffs());
+            ASSERT_FALSE(got.has_imu || got.has_odometry_sensor);
+          }
+          else
+          {
+            const VehicleSample& without = reference[t - length][i];
+            ASSERT_TRUE(samples_too ? sameValues(got, without) : sameState(got, without))
+                << "vehicle " << i << " at step " << t + 1;
+            imu_after += got.has_imu ? 1 : 0;
+          }
+        }
+      }
+      EXPECT_EQ(imu_after, kAfter / 5);  // the comparison covered the noisy samples (or could have)
+      // It flew after the pause (the comparison is not of a vehicle at rest).
+      EXPECT_GT((run.back()[paused].state.position - run[kFrom + length][paused].state.position).norm(), 0.05);
+    }
+  }
+}
+
+TEST(SwarmPause, APausedVehicleHoldsNoPeriodOfItsControllerAndTakesNoContacts)
+{
+  // Two vehicles at the same place: with contacts on they touch; paused, one is out.
+  SwarmContactOptions contacts;
+  contacts.enabled = true;
+  contacts.response = ContactResponse::kPush;
+  std::vector<SwarmVehicleSetup> setups = headOn();
+  Swarm swarm(setups, contacts);
+  swarm.vehicle(1).setPaused(true);
+  for (int k = 0; k < 2000; ++k)  // a flies through b's place (2 m at 1 m/s)
+    swarm.step();
+  EXPECT_EQ(swarm.coupling().contactCount(), 0u);
+  EXPECT_EQ(swarm.coupling().pushCount(), 0u);
+  EXPECT_EQ(swarm.vehicle(1).state().velocity, setups[1].vehicle.initial_state.velocity);  // held, not pushed
+  EXPECT_EQ(swarm.vehicle(1).state().position, setups[1].vehicle.initial_state.position);
+}
+
+TEST(SwarmPause, AnInputWhilePausedCountsFromTheVehiclesOwnTime)
+{
+  Swarm swarm(pauseSwarm(DynamicsModel::kNewtonEuler));  // ctl: velocity timeout 0.5 s
+  ASSERT_TRUE(swarm.coupling().setVelocity(1, VelocityCommand()).applied());
+  for (int k = 0; k < 100; ++k)
+    swarm.step();
+  swarm.vehicle(1).setPaused(true);
+  for (int k = 0; k < 1000; ++k)
+    swarm.step();
+  // At its own time 0.1 s (the swarm's is 1.1 s): it times out at its own 0.6 s.
+  EXPECT_EQ(swarm.coupling().time(1), 0.1);
+  ASSERT_TRUE(swarm.coupling().setVelocity(1, VelocityCommand()).applied());
+  for (int k = 0; k < 1000; ++k)
+    swarm.step();
+  swarm.vehicle(1).setPaused(false);
+  for (int k = 0; k < 490; ++k)
+    swarm.step();
+  EXPECT_EQ(swarm.coupling().controller(1).level(), CommandLevel::kVelocity);
+  for (int k = 0; k < 30; ++k)  // its controller's update at its own 0.61 s: 0.51 s without input
+    swarm.step();
+  EXPECT_EQ(swarm.coupling().controller(1).level(), CommandLevel::kHold);
+}
+
+TEST(SwarmPause, SetStateAndResetOfAPausedVehicleApplyAndItStaysPaused)
+{
+  std::vector<SwarmVehicleSetup> setups = pauseSwarm(DynamicsModel::kNewtonEuler);
+  Swarm swarm(setups);
+  ASSERT_TRUE(swarm.coupling().setVelocity(1, VelocityCommand()).applied());
+  for (int k = 0; k < 100; ++k)
+    swarm.step();
+  swarm.vehicle(1).setPaused(true);
+  StateRequest request;
+  request.position = Eigen::Vector3d(1.0, 2.0, 3.0);
+  request.body_velocity = Eigen::Vector3d(0.5, 0.0, 0.0);
+  request.rotor_speeds.setConstant(setups[1].vehicle.params.hoverRotorSpeed());
+  ASSERT_TRUE(swarm.vehicle(1).setState(request).applied());
+  for (int k = 0; k < 3000; ++k)  // 3 s held: beyond the velocity and hold timeouts
+    swarm.step();
+  EXPECT_TRUE(swarm.vehicle(1).paused());
+  EXPECT_EQ(swarm.vehicle(1).state().position, request.position);
+  EXPECT_EQ(swarm.coupling().controller(1).level(), CommandLevel::kVelocity);
+  swarm.vehicle(1).setPaused(false);
+  for (int k = 0; k < 50; ++k)
+    swarm.step();
+  // It flies on from the state set, under its controller (still at the velocity level:
+  // 0.15 s of its own time since its input).
+  EXPECT_EQ(swarm.coupling().controller(1).level(), CommandLevel::kVelocity);
+  EXPECT_NEAR((swarm.vehicle(1).state().position - request.position).norm(), 0.0, 0.05);
+  EXPECT_NE(swarm.vehicle(1).state().position, request.position);
+  // Reset while paused: back at its start and disarmed, still paused.
+  swarm.vehicle(1).setPaused(true);
+  swarm.reset(1);
+  EXPECT_TRUE(swarm.vehicle(1).paused());
+  for (int k = 0; k < 100; ++k)
+    swarm.step();
+  EXPECT_EQ(swarm.vehicle(1).state().position, setups[1].vehicle.initial_state.position);
+  EXPECT_FALSE(swarm.coupling().controller(1).armed());
 }
 
 TEST(Swarm, RejectsABadSwarm)

@@ -889,6 +889,116 @@ INSTANTIATE_TEST_SUITE_P(VehicleModelsAndMotors, VehicleBitIdentity,
 
 // --- many vehicles ----------------------------------------------------------------
 
+// --- pause ----------------------------------------------------------------------
+
+TEST(VehiclePause, HeldStepsKeepTheStateAndCountOnlyOnTheFrontEndsClock)
+{
+  Vehicle v(flyingConfig());
+  v.setCommand(Eigen::Vector4d::Constant(1.05 * v.config().params.hoverRotorSpeed()));
+  for (int k = 0; k < 30; ++k)
+    v.step();
+  const State before = v.state();
+  const double own = v.ownTime();
+  v.setPaused(true);
+  EXPECT_TRUE(v.paused());
+  for (int k = 0; k < 1000; ++k)
+    EXPECT_FALSE(v.step().any());
+  EXPECT_TRUE(sameState(v.state(), before));
+  EXPECT_EQ(v.ownTime(), own);
+  EXPECT_EQ(v.ownStepCount(), 30u);
+  EXPECT_EQ(v.heldSteps(), 1000u);
+  EXPECT_EQ(v.stepCount(), 1030u);
+  // The front end's clock reads exactly what an unpaused vehicle's reads.
+  Vehicle unpaused(flyingConfig());
+  for (int k = 0; k < 1030; ++k)
+    unpaused.step();
+  EXPECT_EQ(v.time(), unpaused.time());
+  EXPECT_EQ(v.counters().steps, 30u);
+  EXPECT_EQ(v.counters().held_steps, 1000u);
+  // Nothing sampled: no random number drawn.
+  VehicleSample sample;
+  DueOutputs due;
+  due.imu = due.odometry_sensor = due.odom = true;
+  v.sample(due, &sample);
+  EXPECT_FALSE(sample.has_imu);
+  EXPECT_FALSE(sample.has_odometry_sensor);
+  EXPECT_EQ(sample.step, 1030u);
+  EXPECT_EQ(sample.time, v.time());
+  EXPECT_TRUE(sameState(sample.state, before));
+  v.setPaused(false);
+  v.step();
+  EXPECT_FALSE(sameState(v.state(), before));  // it runs again
+  EXPECT_EQ(v.ownStepCount(), 31u);
+}
+
+TEST(VehiclePause, APauseOfAnyLengthTripsNeitherTheWatchdogNorTheWrenchsEnd)
+{
+  VehicleConfig config = flyingConfig();
+  config.command_timeout = 0.1;  // 100 steps
+  config.wrench_duration = 0.2;  // 200 steps
+  Vehicle v(config);
+  ASSERT_TRUE(v.applyWrench(Eigen::Vector3d(0.5, 0, 0), Eigen::Vector3d::Zero(), WrenchFrame::kWorld).applied());
+  for (int k = 0; k < 60; ++k)
+    ASSERT_FALSE(v.step().command_timeout);
+  v.setPaused(true);
+  for (int k = 0; k < 100000; ++k)  // 100 s held
+    v.step();
+  v.setPaused(false);
+  EXPECT_NEAR(v.commandAge(), 0.06, kRoundOff);
+  EXPECT_TRUE(v.wrenchActive());
+  for (int k = 61; k <= 100; ++k)
+    ASSERT_FALSE(v.step().command_timeout) << "own step " << k;
+  // 100 steps of its own time after the last command: the watchdog fires now.
+  EXPECT_TRUE(v.step().command_timeout);
+  EXPECT_EQ(v.counters().command_timeouts, 1u);
+  for (int k = 102; k < 200; ++k)
+    v.step();
+  EXPECT_TRUE(v.wrenchActive());
+  v.step();  // own step 200: still acting
+  EXPECT_TRUE(v.wrenchActive());
+  v.step();  // 0.2 s of its own time after it began: over before own step 201
+  EXPECT_FALSE(v.wrenchActive());
+}
+
+TEST(VehiclePause, InputsWhilePausedApplyAndItStaysPaused)
+{
+  Vehicle v(flyingConfig());
+  Vehicle reference(flyingConfig());
+  for (int k = 0; k < 20; ++k)
+  {
+    v.step();
+    reference.step();
+  }
+  v.setPaused(true);
+  for (int k = 0; k < 50; ++k)
+    v.step();
+  // set_state while paused: applied at once (the state it holds), still paused.
+  ASSERT_TRUE(v.setState(validRequest()).applied());
+  ASSERT_TRUE(reference.setState(validRequest()).applied());
+  EXPECT_TRUE(v.paused());
+  EXPECT_TRUE(sameState(v.state(), reference.state()));
+  for (int k = 0; k < 50; ++k)
+    v.step();
+  EXPECT_TRUE(sameState(v.state(), reference.state()));  // held at the state set
+  // A command while paused is kept for when it runs again.
+  const Eigen::Vector4d command = Eigen::Vector4d::Constant(520.0);
+  v.setCommand(command);
+  reference.setCommand(command);
+  v.setPaused(false);
+  for (int k = 0; k < 100; ++k)
+  {
+    v.step();
+    reference.step();
+  }
+  EXPECT_TRUE(sameState(v.state(), reference.state()));
+  // reset while paused: the initial state, still paused.
+  v.setPaused(true);
+  EXPECT_TRUE(v.reset().applied());
+  EXPECT_TRUE(v.paused());
+  v.step();
+  EXPECT_TRUE(sameState(v.state(), Vehicle(flyingConfig()).state()));
+}
+
 TEST(VehicleMove, AVectorOfVehiclesStepsLikeSingleOnes)
 {
   // Moved into a vector (and reallocated as it grows), each vehicle goes on exactly as

@@ -374,6 +374,101 @@ TEST(LockstepPacer, OnlyTheVehiclesThatNeedACommandPaceThePeriods)
   EXPECT_TRUE(all.ready(0));
 }
 
+/// Vehicle `vehicle`'s command for its own lockstep period `period`: above hover, a
+/// little different each period, so a command taken at another period shows.
+Eigen::Vector4d periodCommand(std::size_t vehicle, std::uint64_t period)
+{
+  const double hover = Parameters().hoverRotorSpeed();
+  const double f = 1.05 + 0.01 * static_cast<double>(period % 7) + 0.005 * static_cast<double>(vehicle);
+  return Eigen::Vector4d(f * hover, f * hover, (f + 0.002) * hover, f * hover);
+}
+
+/// Two vehicles in lockstep (10 steps a period), the pacer's loop run by hand: vehicle
+/// 0 sends each period's command, vehicle 1 a burst of its first six, then one per
+/// period of its own time. With `pause`, vehicle 1 is paused from period 3 to period
+/// 11 and gets its seventh command while paused. The states after `periods` periods;
+/// `outputs` gets the engine's outputs.
+std::vector<State> lockstepRun(bool pause, std::uint64_t periods, std::vector<StepOutput>* outputs)
+{
+  std::vector<Vehicle> vehicles;
+  vehicles.emplace_back(VehicleConfig());
+  vehicles.emplace_back(VehicleConfig());
+  Engine engine(std::move(vehicles), { vehicle("a"), vehicle("b") }, EngineOptions());
+  LockstepPacer pacer(10, 2);
+  engine.setPacer(&pacer);
+  RecordingSink sink;
+  engine.addSink(&sink);
+  engine.begin();
+  for (std::uint64_t q = 0; q < 6; ++q)
+    engine.submitCommand(1, periodCommand(1, q));
+  for (std::uint64_t period = 0; period < periods; ++period)
+  {
+    if (pause && period == 3)
+      engine.pauseVehicleNow(1, true);
+    if (pause && period == 5)
+      engine.submitCommand(1, periodCommand(1, 6));  // while paused: kept for its own period 6
+    if (pause && period == 11)
+      engine.pauseVehicleNow(1, false);
+    engine.submitCommand(0, periodCommand(0, period));
+    const std::uint64_t own = engine.vehicle(1).ownStepCount() / 10;
+    if (!engine.vehicle(1).paused() && own >= 6 && !(pause && own == 6))
+      engine.submitCommand(1, periodCommand(1, own));
+    EXPECT_TRUE(engine.queue().locked([&] { return pacer.ready(period); })) << "period " << period << " held back";
+    engine.advance((period + 1) * 10);
+    engine.applyDue();
+  }
+  *outputs = sink.steps;
+  return { engine.vehicle(0).state(), engine.vehicle(1).state() };
+}
+
+TEST(LockstepPacer, APausedVehicleHoldsNoPeriodBackAndGoesOnWithItsCommandsShifted)
+{
+  std::vector<StepOutput> outputs, reference_outputs;
+  const std::vector<State> paused = lockstepRun(true, 20, &outputs);
+  // Vehicle 1 ran 12 of the 20 periods: as 12 periods without the pause.
+  const std::vector<State> reference = lockstepRun(false, 20, &reference_outputs);
+  const std::vector<State> reference_12 = lockstepRun(false, 12, &reference_outputs);
+  expectSameState(paused[0], reference[0]);
+  expectSameState(paused[1], reference_12[1]);
+  EXPECT_GT(paused[1].position.z(), 0.01);  // it flew
+  // A period late would be another state: the check can fail.
+  const std::vector<State> reference_13 = lockstepRun(false, 13, &reference_outputs);
+  EXPECT_NE(reference_13[1].position, reference_12[1].position);
+  // Nothing of vehicle 1 while paused; vehicle 0 as always.
+  std::size_t held = 0, after = 0;
+  for (const StepOutput& out : outputs)
+  {
+    ASSERT_EQ(out.vehicles.size(), 2u);
+    if (out.step > 30 && out.step <= 110)
+    {
+      EXPECT_FALSE(out.vehicles[1].any()) << "step " << out.step;
+      EXPECT_TRUE(out.vehicles[0].any());
+      ++held;
+    }
+    else if (out.step > 110)
+      after += out.vehicles[1].any() ? 1 : 0;
+  }
+  EXPECT_EQ(held, 16u);  // steps 35, 40, ..., 110
+  EXPECT_EQ(after, 18u);  // steps 115, ..., 200
+}
+
+TEST(LockstepPacer, WhileEveryVehicleThatNeedsACommandIsPausedThePeriodsWait)
+{
+  std::vector<Vehicle> vehicles;
+  vehicles.emplace_back(VehicleConfig());
+  vehicles.emplace_back(VehicleConfig());
+  Engine engine(std::move(vehicles), { vehicle("a"), vehicle("b") }, EngineOptions());
+  LockstepPacer pacer(10, 2);
+  pacer.setNeedsCommand({ true, false });  // vehicle 1: an in-process controller's
+  engine.setPacer(&pacer);
+  EXPECT_FALSE(pacer.ready(0));
+  engine.pauseVehicleNow(0, true);
+  EXPECT_FALSE(pacer.ready(0));  // nothing paces the periods
+  engine.pauseVehicleNow(0, false);
+  engine.submitCommand(0, periodCommand(0, 0));
+  EXPECT_TRUE(pacer.ready(0));
+}
+
 }  // namespace
 }  // namespace ros_layer
 }  // namespace quadcopter_sim

@@ -17,6 +17,10 @@ launch file (the `scenario` private parameter):
   (their in-process controllers, the controller node's topics); a wind on a third one
   moves only that one; a hostile wind is rejected and counted; a level without input
   falls back to holding; controller/disarm stops a vehicle's rotors.
+- pause: in real time, /uav1/sim/pause stops uav1 alone: it publishes nothing (odom,
+  imu, rotor_speeds, its /tf transform) while the others fly on and /diagnostics names
+  it; after /uav1/sim/unpause it goes on from where it stopped (stamps of the swarm's
+  clock) and reaches its setpoint.
 - mixed_lockstep: two identical swarms in lockstep, each with one vehicle commanded from
   outside (it paces the periods) and one flown by its in-process controller: the periods
   advance, the controlled vehicle flies, and the two swarms agree bit for bit.
@@ -60,6 +64,8 @@ LEVEL_FLIGHT = 2.5  # [s] of simulated time flown by each level
 WIND = 5.0  # [m/s] along x on one vehicle: about 0.7 m off its setpoint (drag 0.25 kg/s)
 WIND_OFFSET = 0.3  # [m]: it moved at least this far downwind
 HOLD_SPEED = 0.05  # [m/s]: stopped after the fallback to holding
+PAUSE = 2.0  # [s] of simulated time that uav1 is paused for while the others fly
+RESUME_TOLERANCE = 0.05  # [m]: climbing at < 2 m/s, the odometry before and after within 20 ms of its time
 MIXED_PERIODS = 150  # lockstep periods of the mixed swarms (1.5 s: the take-off is under way)
 
 
@@ -213,6 +219,59 @@ class SwarmTest(unittest.TestCase):
         self.assertGreater(len(full), 100)
         self.assertEqual(len(full), len(tf_messages.all()), "a /tf message without every vehicle")
         self.assertEqual(sorted(t.child_frame_id for t in full[-1].transforms), sorted(n + "/base_link" for n in names))
+
+    # -- one vehicle paused ------------------------------------------------------------
+    def test_pause(self):
+        if self.scenario() != "pause":
+            self.skipTest("scenario pause only")
+        from quadcopter_sim.msg import RotorSpeeds
+
+        names = ["uav0", "uav1", "uav2"]
+        vehicles = {n: Vehicle("/" + n) for n in names}
+        imu = Recorder("/uav1/imu", Imu)
+        rotor_speeds = Recorder("/uav1/rotor_speeds", RotorSpeeds)
+        tf_messages = Recorder("/tf", TFMessage)
+        for n, v in vehicles.items():
+            self.assertTrue(v.wait_ready(STARTUP_TIMEOUT), "%s did not come up" % n)
+        targets = {}
+        for n, v in vehicles.items():
+            start = v.latest().pose.pose.position
+            targets[n] = (start.x, start.y, 1.0)
+            v.fly_to(*targets[n])
+        self.assertTrue(vehicles["uav1"].wait_simulated(0.5, 60.0))  # climbing
+        rospy.wait_for_service("/uav1/sim/pause", STARTUP_TIMEOUT)
+        rospy.ServiceProxy("/uav1/sim/pause", Empty)()
+        time.sleep(0.2)  # messages under way arrive
+        held = vehicles["uav1"].latest()
+        counts = (len(vehicles["uav1"].history()), len(imu.all()), len(rotor_speeds.all()))
+        self.assertGreater(held.twist.twist.linear.z, 0.05, "uav1 was not climbing when paused")
+        tf_from = len(tf_messages.all())
+        # The others fly on: 2 s of simulated time.
+        self.assertTrue(vehicles["uav0"].wait_simulated(PAUSE, 60.0))
+        self.assertEqual((len(vehicles["uav1"].history()), len(imu.all()), len(rotor_speeds.all())), counts,
+                         "uav1 published while paused")
+        later_tf = tf_messages.all()[tf_from:]
+        self.assertGreater(len(later_tf), 50)
+        for m in later_tf:
+            frames = sorted(t.child_frame_id for t in m.transforms)
+            self.assertEqual(frames, ["uav0/base_link", "uav2/base_link"], "a /tf message with uav1 while paused")
+        self.assertTrue(wait_until(lambda: self.diagnostics_value("paused vehicles") == "1", 20.0))
+        self.assertEqual(self.diagnostics_value("paused vehicle names"), "uav1")
+        self.assertEqual(self.diagnostics_value("paused"), "False")
+
+        rospy.ServiceProxy("/uav1/sim/unpause", Empty)()
+        self.assertTrue(wait_until(lambda: len(vehicles["uav1"].history()) > counts[0], 20.0),
+                        "uav1 did not go on after unpause")
+        resumed = vehicles["uav1"].history()[counts[0]]
+        # From where it stopped (one output period of its own time later), on the swarm's clock.
+        self.assertLess(distance(resumed, (held.pose.pose.position.x, held.pose.pose.position.y,
+                                           held.pose.pose.position.z)), RESUME_TOLERANCE)
+        self.assertGreater((resumed.header.stamp - held.header.stamp).to_sec(), PAUSE)
+        self.assertTrue(wait_until(lambda: len(imu.all()) > counts[1] and len(rotor_speeds.all()) > counts[2], 20.0))
+        self.assertTrue(vehicles["uav1"].wait_simulated(FLIGHT, 90.0))
+        for n, v in vehicles.items():
+            self.assertLess(distance(v.latest(), targets[n]), ARRIVAL_TOLERANCE, n)
+        self.assertTrue(wait_until(lambda: self.diagnostics_value("paused vehicles") == "0", 20.0))
 
     # -- contacts ----------------------------------------------------------------------
     def fly_into_each_other(self):

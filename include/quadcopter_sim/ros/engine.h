@@ -160,6 +160,15 @@ class Engine
   bool paused() const { return paused_; }
   /// Pauses or resumes (physics thread; the services go through setPaused()).
   void pauseNow(bool paused);
+  /// Pauses or resumes one vehicle (physics thread; the services go through
+  /// setVehiclePaused()). The others and the clock run on; the paused vehicle is held
+  /// (Vehicle::setPaused()) and publishes nothing. Its inputs are taken as always; in
+  /// lockstep its period commands wait (heldCommands()) and the pacer hands them out
+  /// when it runs again (Pacer::onVehiclePause()).
+  void pauseVehicleNow(std::size_t vehicle, bool paused);
+  /// Lockstep: takes vehicle `vehicle`'s period commands that came due while it was
+  /// paused (in their order, with their steps).
+  std::vector<Queue::Entry> takeHeldCommands(std::size_t vehicle);
   Queue& queue() { return queue_; }
   Pacer* pacer() const { return pacer_; }
   /// Wires a pacer for stamping without a thread (tests, the offline tool: none).
@@ -179,6 +188,8 @@ class Engine
   // --- any thread: the runtime setters (dynamic_reconfigure) -------------------------
   /// Pause or resume at the step due now; returns once it took effect.
   void setPaused(bool paused);
+  /// Pause or resume one vehicle at the step due now; returns once it took effect.
+  void setVehiclePaused(std::size_t vehicle, bool paused);
   /// A new real-time factor (wall-clock pacing only; 0 = the lossless factor). The
   /// answer says why when refused.
   InputResult setRealTimeFactor(double factor);
@@ -201,7 +212,7 @@ class Engine
   Counters& counters() { return counters_; }
 
  private:
-  void apply(EngineInput& input);
+  void apply(EngineInput& input, std::uint64_t step);
   void stepAll();
   void emit(std::uint64_t step, const std::chrono::steady_clock::time_point* deadline);
   void rebuildSchedules();
@@ -217,6 +228,8 @@ class Engine
   Queue queue_;
   std::deque<Queue::Entry> pending_;  ///< taken from the queue, not yet applied (physics thread)
   std::vector<Queue::Entry> incoming_;
+  /// Lockstep: period commands of paused vehicles, not applied (physics thread).
+  std::vector<Queue::Entry> held_commands_;
   Pacer* pacer_ = nullptr;
 
   // Physics thread only.

@@ -145,6 +145,28 @@ class InputQueue
     entries_.erase(keep, entries_.end());
   }
 
+  /// Physics thread: takes the queued inputs for which `pred(entry)` holds out, after
+  /// `more` (inputs taken out before, of earlier steps), lets `restamp(entries)` give
+  /// each its new step, and queues them again (no earlier than the open step, those of
+  /// one step in their order); all under one lock, so that the state of a pacer that
+  /// the stamps read changes together with the queue.
+  template <class Pred, class Restamp>
+  void restampIf(Pred&& pred, std::vector<Entry> more, Restamp&& restamp)
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto keep = std::stable_partition(entries_.begin(), entries_.end(), [&](const Entry& e) { return !pred(e); });
+    std::move(keep, entries_.end(), std::back_inserter(more));
+    entries_.erase(keep, entries_.end());
+    restamp(more);
+    for (Entry& e : more)
+    {
+      e.step = std::max(e.step, open_);
+      const auto at = std::upper_bound(entries_.begin(), entries_.end(), e.step,
+                                       [](std::uint64_t s, const Entry& x) { return s < x.step; });
+      entries_.insert(at, std::move(e));
+    }
+  }
+
   /// The first step not yet committed.
   std::uint64_t open() const
   {

@@ -7,6 +7,14 @@
 // the periods are paced by the vehicles commanded from outside alone
 // (setNeedsCommand()). With no vehicle that needs a command nothing would pace the
 // run; the swarm's loader refuses that configuration.
+//
+// A paused vehicle (Engine::pauseVehicleNow()) needs no command while it is held, so it
+// holds no period back. Its commands are for periods of its own time: those queued or
+// arriving while it is paused wait, and when it runs again every one of them moves by
+// the periods it was paused (the first is the command of the period it resumes in).
+// So a controller that answers each odometry message goes on as if the pause had not
+// been. While every vehicle that needs a command is paused, the periods wait (nothing
+// paces them, as without such vehicles).
 #pragma once
 
 #include <cstdint>
@@ -38,6 +46,9 @@ class LockstepPacer : public Pacer
   bool lockstep() const override { return true; }
   /// Drops the vehicle's queued periods (they were meant for the state before).
   void onReset(Engine& engine, std::size_t vehicle) override;
+  /// Paused: the vehicle needs no command. Resumed: its waiting commands move by the
+  /// periods it was paused.
+  void onVehiclePause(Engine& engine, std::size_t vehicle, bool paused) override;
 
   std::uint64_t periodSteps() const { return period_steps_; }
 
@@ -51,6 +62,11 @@ class LockstepPacer : public Pacer
   std::vector<std::uint64_t> next_period_;
   /// Per vehicle, true when it needs a command for each period.
   std::vector<bool> needs_command_;
+  /// Per vehicle, true while it is paused (under the queue's lock).
+  std::vector<bool> paused_;
+  /// Per vehicle, the period it was paused at (or reset at while paused), where its own
+  /// time stands still (under the queue's lock).
+  std::vector<std::uint64_t> paused_at_;
 };
 
 }  // namespace ros_layer

@@ -51,6 +51,13 @@ class Pacer
     (void)engine;
     (void)paused;
   }
+  /// One vehicle paused or resumed (Engine::pauseVehicleNow()).
+  virtual void onVehiclePause(Engine& engine, std::size_t vehicle, bool paused)
+  {
+    (void)engine;
+    (void)vehicle;
+    (void)paused;
+  }
   /// A vehicle was reset.
   virtual void onReset(Engine& engine, std::size_t vehicle)
   {

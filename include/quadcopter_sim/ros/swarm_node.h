@@ -91,6 +91,8 @@ class SwarmNode : private StepHook
   /// Empty when `frame` is empty or the vehicle's world frame, else the reason.
   std::string worldFrameProblem(std::size_t vehicle, const std::string& frame) const;
   bool onVehicleReset(std::size_t vehicle);
+  /// /<name>/sim/pause and unpause: this vehicle alone (Engine::setVehiclePaused()).
+  bool onVehiclePause(std::size_t vehicle, bool paused);
   bool onSetState(std::size_t vehicle, SetState::Request& request, SetState::Response& response);
   bool onReset(std_srvs::Empty::Request&, std_srvs::Empty::Response&);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
@@ -110,7 +112,7 @@ class SwarmNode : private StepHook
   {
     ros::Subscriber command_sub, wind_sub, wrench_sub;
     ros::Subscriber setpoint_sub, cmd_vel_sub, cmd_vel_stamped_sub, attitude_sub, rotor_speeds_sub;
-    ros::ServiceServer reset_srv, set_state_srv, arm_srv, disarm_srv;
+    ros::ServiceServer reset_srv, set_state_srv, pause_srv, unpause_srv, arm_srv, disarm_srv;
   };
   std::vector<VehicleIo> io_;
   std::vector<bool> has_controller_;  ///< per vehicle, from the configuration
