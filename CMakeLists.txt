@@ -355,7 +355,7 @@ if(CATKIN_ENABLE_TESTING)
     add_rostest(test/ros/swarm_lockstep_offline.test ARGS model:=${model}
       DEPENDENCIES ${PROJECT_NAME}_swarm ${PROJECT_NAME}_swarm_offline)
   endforeach()
-  foreach(scenario real_time nodelet crash push bad_parameters fleet levels pause)
+  foreach(scenario real_time nodelet crash push bad_parameters fleet levels pause pause_lockstep)
   # swarm_mixed_lockstep.test (lockstep with in-process controllers) is not in the suite: it failed
   # 4 of 7 runs (a setpoint to the second swarm process not taken; cause not found). Run it by hand:
   #   rostest quadcopter_sim swarm_mixed_lockstep.test

@@ -21,6 +21,11 @@ launch file (the `scenario` private parameter):
   imu, rotor_speeds, its /tf transform) while the others fly on and /diagnostics names
   it; after /uav1/sim/unpause it goes on from where it stopped (stamps of the swarm's
   clock) and reaches its setpoint.
+- pause_lockstep: two identical swarms in lockstep, every vehicle flown by rotor
+  commands; b1 is paused for PAUSED_PERIODS periods (its command for the period it
+  resumes in sent just before the pause), a1 not: a0 and b0 pace the periods on while b1
+  is paused and publishes nothing; given the same commands per period of its own time,
+  b1 goes on exactly as a1 (bit for bit, its stamps later by the pause), a0 as b0.
 - mixed_lockstep: two identical swarms in lockstep, each with one vehicle commanded from
   outside (it paces the periods) and one flown by its in-process controller: the periods
   advance, the controlled vehicle flies, and the two swarms agree bit for bit.
@@ -66,7 +71,10 @@ WIND_OFFSET = 0.3  # [m]: it moved at least this far downwind
 HOLD_SPEED = 0.05  # [m/s]: stopped after the fallback to holding
 PAUSE = 2.0  # [s] of simulated time that uav1 is paused for while the others fly
 RESUME_TOLERANCE = 0.05  # [m]: climbing at < 2 m/s, the odometry before and after within 20 ms of its time
-MIXED_PERIODS = 150  # lockstep periods of the mixed swarms (1.5 s: the take-off is under way)
+MIXED_PERIODS = 150
+PAUSE_PERIODS = 80  # lockstep periods of the pause_lockstep scenario
+PAUSE_AT = 30  # b1 paused before this period runs
+PAUSED_PERIODS = 20  # for this many periods  # lockstep periods of the mixed swarms (1.5 s: the take-off is under way)
 
 
 def rotor_speeds_message(speeds):
@@ -483,6 +491,64 @@ class SwarmTest(unittest.TestCase):
         self.assertGreater(numbers["a1"][-1][1][2], 0.3)
         self.assertGreater(numbers["a0"][-1][1][2], 0.001)
         self.assertNotEqual(numbers["a0"][-1][1], numbers["a1"][-1][1])
+
+    # -- one vehicle paused in lockstep --------------------------------------------------
+    def test_pause_lockstep(self):
+        if self.scenario() != "pause_lockstep":
+            self.skipTest("scenario pause_lockstep only")
+        from quadcopter_sim.msg import RotorSpeeds
+
+        steps_per_period = int(round(PERIOD / 0.001))
+        names = ("a0", "a1", "b0", "b1")
+        odom = {n: Recorder("/%s/odom" % n, Odometry) for n in names}
+        for n, r in odom.items():
+            self.assertTrue(wait_until(lambda: r.all(), STARTUP_TIMEOUT), "%s: no initial odometry" % n)
+        publishers = {n: rospy.Publisher("/%s/command/rotor_speeds" % n, RotorSpeeds, queue_size=100) for n in names}
+        self.assertTrue(wait_until(lambda: all(p.get_num_connections() > 0 for p in publishers.values()),
+                                   STARTUP_TIMEOUT))
+        for service in ("/b1/sim/pause", "/b1/sim/unpause"):
+            rospy.wait_for_service(service, STARTUP_TIMEOUT)
+        pause, unpause = rospy.ServiceProxy("/b1/sim/pause", Empty), rospy.ServiceProxy("/b1/sim/unpause", Empty)
+        pacing = commands_for(0) * (PAUSE_PERIODS // PERIODS + 1)  # a0, b0: one per period
+        own = commands_for(1) * (PAUSE_PERIODS // PERIODS + 1)  # a1, b1: one per period of their own time
+        b1_period, b1_sent, b1_paused = 0, False, False
+        for k in range(PAUSE_PERIODS):
+            if k == PAUSE_AT:
+                # Its command for the period it will resume in, then the pause (in either
+                # order on the physics thread: taken before the pause or kept for after it).
+                publishers["b1"].publish(rotor_speeds_message(own[b1_period]))
+                b1_period, b1_sent = b1_period + 1, True
+                pause()
+                b1_paused = True
+            if k == PAUSE_AT + PAUSED_PERIODS:
+                unpause()
+                b1_paused = False
+            for n in ("a0", "b0"):
+                publishers[n].publish(rotor_speeds_message(pacing[k]))
+            publishers["a1"].publish(rotor_speeds_message(own[k]))
+            if not b1_paused:
+                if b1_sent:
+                    b1_sent = False
+                else:
+                    publishers["b1"].publish(rotor_speeds_message(own[b1_period]))
+                    b1_period += 1
+            stamp = rospy.Time(0, (k + 1) * steps_per_period * 1000000)
+            running = ["a0", "a1", "b0"] + ([] if b1_paused else ["b1"])
+            self.assertTrue(wait_until(lambda: all(odom[n].stamped(stamp) is not None for n in running), 20.0),
+                            "the swarms did not advance period %d" % k)
+        time.sleep(0.5)  # anything late of b1 would arrive
+        numbers = {n: [(m.header.stamp.to_nsec(), odom_numbers(m)) for m in r.all()] for n, r in odom.items()}
+        self.assertEqual(len(numbers["a1"]), PAUSE_PERIODS + 1)
+        self.assertEqual(numbers["a0"], numbers["b0"])
+        # b1: nothing while paused, then a1's values, its stamps later by the pause.
+        self.assertEqual(len(numbers["b1"]), PAUSE_PERIODS + 1 - PAUSED_PERIODS)
+        shift = PAUSED_PERIODS * steps_per_period * 1000000
+        for j, (stamp, values) in enumerate(numbers["b1"]):
+            a_stamp, a_values = numbers["a1"][j]
+            self.assertEqual(values, a_values, "b1's odometry %d differs from a1's" % j)
+            self.assertEqual(stamp, a_stamp + (shift if j > PAUSE_AT else 0), "b1's odometry %d" % j)
+        self.assertGreater(numbers["b1"][-1][1][2], 0.001)  # it flew
+        self.assertNotEqual(numbers["b1"][-1][1], numbers["a1"][-1][1])  # a1 flew further: the check can fail
 
     # -- a fleet in two processes --------------------------------------------------------
     def test_fleet(self):
