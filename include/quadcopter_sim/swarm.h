@@ -181,7 +181,7 @@ class SwarmCoupling
     int period = 10;
     bool started = false;  ///< armed once since the start or the reset: it commands the vehicle
     bool crashed = false;
-    int phase = 0;  ///< steps since the controller last ran, modulo its period
+    int phase = 0;      ///< steps since the controller last ran, modulo its period
     double time = 0.0;  ///< the vehicle's own time at the last step seen (with a controller)
     std::uint64_t contacts = 0;
     /// Counts of the controllers replaced at resets.

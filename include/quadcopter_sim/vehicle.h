@@ -269,10 +269,10 @@ class Vehicle
   void hold() { ++held_steps_; }
   /// The outputs due at the current step: the state, an IMU sample when due.imu, a
   /// noisy odometry sample when due.odometry_sensor. While paused no sample is taken
-  /// (has_imu and has_odometry_sensor false, no random number drawn). Call it exactly once for each step
-  /// with outputs due, in step order: each sample advances its noise model, so the
-  /// same seed gives the same samples in every front end (the node's historic order:
-  /// the IMU first, then the odometry sensor). The other flags of `due` are ignored.
+  /// (has_imu and has_odometry_sensor false, no random number drawn). Call it exactly
+  /// once for each step with outputs due, in step order: each sample advances its noise
+  /// model, so the same seed gives the same samples in every front end (the node's
+  /// historic order: the IMU first, then the odometry sensor). The other flags of `due` are ignored.
   /// With the noise switched off the samples are the truth.
   void sample(const DueOutputs& due, VehicleSample* out);
   /// sample() with schedule().due(stepCount()).

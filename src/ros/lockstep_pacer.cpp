@@ -37,14 +37,15 @@ std::uint64_t LockstepPacer::stamp(const EngineInput& input, std::uint64_t open)
   std::uint64_t& next = next_period_[input.vehicle];
   // Paused: the periods of its own time, which stands still at the period it was paused
   // at (the command waits; onVehiclePause() moves it when the vehicle runs again).
-  const std::uint64_t first = paused_[input.vehicle] ? paused_at_[input.vehicle] : (open + period_steps_ - 1) / period_steps_;
+  const std::uint64_t first =
+      paused_[input.vehicle] ? paused_at_[input.vehicle] : (open + period_steps_ - 1) / period_steps_;
   next = std::max(next, first);
   return (next++) * period_steps_;
 }
 
 bool LockstepPacer::ready(std::uint64_t period) const
 {
-  bool needed = false;  // some vehicle needs commands
+  bool needed = false;   // some vehicle needs commands
   bool running = false;  // of those, one is not paused
   for (std::size_t i = 0; i < next_period_.size(); ++i)
   {

@@ -163,7 +163,7 @@ class Engine
   /// Pauses or resumes one vehicle (physics thread; the services go through
   /// setVehiclePaused()). The others and the clock run on; the paused vehicle is held
   /// (Vehicle::setPaused()) and publishes nothing. Its inputs are taken as always; in
-  /// lockstep its period commands wait (heldCommands()) and the pacer hands them out
+  /// lockstep its period commands wait (takeHeldCommands()) and the pacer hands them out
   /// when it runs again (Pacer::onVehiclePause()).
   void pauseVehicleNow(std::size_t vehicle, bool paused);
   /// Lockstep: takes vehicle `vehicle`'s period commands that came due while it was
