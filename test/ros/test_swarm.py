@@ -17,6 +17,15 @@ launch file (the `scenario` private parameter):
   (their in-process controllers, the controller node's topics); a wind on a third one
   moves only that one; a hostile wind is rejected and counted; a level without input
   falls back to holding; controller/disarm stops a vehicle's rotors.
+- pause: in real time, /uav1/sim/pause stops uav1 alone: it publishes nothing (odom,
+  imu, rotor_speeds, its /tf transform) while the others fly on and /diagnostics names
+  it; after /uav1/sim/unpause it goes on from where it stopped (stamps of the swarm's
+  clock) and reaches its setpoint.
+- pause_lockstep: two identical swarms in lockstep, every vehicle flown by rotor
+  commands; b1 is paused for PAUSED_PERIODS periods (its command for the period it
+  resumes in sent just before the pause), a1 not: a0 and b0 pace the periods on while b1
+  is paused and publishes nothing; given the same commands per period of its own time,
+  b1 goes on exactly as a1 (bit for bit, its stamps later by the pause), a0 as b0.
 - mixed_lockstep: two identical swarms in lockstep, each with one vehicle commanded from
   outside (it paces the periods) and one flown by its in-process controller: the periods
   advance, the controlled vehicle flies, and the two swarms agree bit for bit.
@@ -60,7 +69,12 @@ LEVEL_FLIGHT = 2.5  # [s] of simulated time flown by each level
 WIND = 5.0  # [m/s] along x on one vehicle: about 0.7 m off its setpoint (drag 0.25 kg/s)
 WIND_OFFSET = 0.3  # [m]: it moved at least this far downwind
 HOLD_SPEED = 0.05  # [m/s]: stopped after the fallback to holding
-MIXED_PERIODS = 150  # lockstep periods of the mixed swarms (1.5 s: the take-off is under way)
+PAUSE = 2.0  # [s] of simulated time that uav1 is paused for while the others fly
+RESUME_TOLERANCE = 0.05  # [m]: climbing at < 2 m/s, the odometry before and after within 20 ms of its time
+MIXED_PERIODS = 150
+PAUSE_PERIODS = 80  # lockstep periods of the pause_lockstep scenario
+PAUSE_AT = 30  # b1 paused before this period runs
+PAUSED_PERIODS = 20  # for this many periods  # lockstep periods of the mixed swarms (1.5 s: the take-off is under way)
 
 
 def rotor_speeds_message(speeds):
@@ -264,6 +278,59 @@ class SwarmTest(unittest.TestCase):
         self.assertGreater(len(full), 100)
         self.assertEqual(len(full), len(tf_messages.all()), "a /tf message without every vehicle")
         self.assertEqual(sorted(t.child_frame_id for t in full[-1].transforms), sorted(n + "/base_link" for n in names))
+
+    # -- one vehicle paused ------------------------------------------------------------
+    def test_pause(self):
+        if self.scenario() != "pause":
+            self.skipTest("scenario pause only")
+        from quadcopter_sim.msg import RotorSpeeds
+
+        names = ["uav0", "uav1", "uav2"]
+        vehicles = {n: Vehicle("/" + n) for n in names}
+        imu = Recorder("/uav1/imu", Imu)
+        rotor_speeds = Recorder("/uav1/rotor_speeds", RotorSpeeds)
+        tf_messages = Recorder("/tf", TFMessage)
+        for n, v in vehicles.items():
+            self.assertTrue(v.wait_ready(STARTUP_TIMEOUT), "%s did not come up" % n)
+        targets = {}
+        for n, v in vehicles.items():
+            start = v.latest().pose.pose.position
+            targets[n] = (start.x, start.y, 1.0)
+            v.fly_to(*targets[n])
+        self.assertTrue(vehicles["uav1"].wait_simulated(0.5, 60.0))  # climbing
+        rospy.wait_for_service("/uav1/sim/pause", STARTUP_TIMEOUT)
+        rospy.ServiceProxy("/uav1/sim/pause", Empty)()
+        time.sleep(0.2)  # messages under way arrive
+        held = vehicles["uav1"].latest()
+        counts = (len(vehicles["uav1"].history()), len(imu.all()), len(rotor_speeds.all()))
+        self.assertGreater(held.twist.twist.linear.z, 0.05, "uav1 was not climbing when paused")
+        tf_from = len(tf_messages.all())
+        # The others fly on: 2 s of simulated time.
+        self.assertTrue(vehicles["uav0"].wait_simulated(PAUSE, 60.0))
+        self.assertEqual((len(vehicles["uav1"].history()), len(imu.all()), len(rotor_speeds.all())), counts,
+                         "uav1 published while paused")
+        later_tf = tf_messages.all()[tf_from:]
+        self.assertGreater(len(later_tf), 50)
+        for m in later_tf:
+            frames = sorted(t.child_frame_id for t in m.transforms)
+            self.assertEqual(frames, ["uav0/base_link", "uav2/base_link"], "a /tf message with uav1 while paused")
+        self.assertTrue(wait_until(lambda: self.diagnostics_value("paused vehicles") == "1", 20.0))
+        self.assertEqual(self.diagnostics_value("paused vehicle names"), "uav1")
+        self.assertEqual(self.diagnostics_value("paused"), "False")
+
+        rospy.ServiceProxy("/uav1/sim/unpause", Empty)()
+        self.assertTrue(wait_until(lambda: len(vehicles["uav1"].history()) > counts[0], 20.0),
+                        "uav1 did not go on after unpause")
+        resumed = vehicles["uav1"].history()[counts[0]]
+        # From where it stopped (one output period of its own time later), on the swarm's clock.
+        self.assertLess(distance(resumed, (held.pose.pose.position.x, held.pose.pose.position.y,
+                                           held.pose.pose.position.z)), RESUME_TOLERANCE)
+        self.assertGreater((resumed.header.stamp - held.header.stamp).to_sec(), PAUSE)
+        self.assertTrue(wait_until(lambda: len(imu.all()) > counts[1] and len(rotor_speeds.all()) > counts[2], 20.0))
+        self.assertTrue(vehicles["uav1"].wait_simulated(FLIGHT, 90.0))
+        for n, v in vehicles.items():
+            self.assertLess(distance(v.latest(), targets[n]), ARRIVAL_TOLERANCE, n)
+        self.assertTrue(wait_until(lambda: self.diagnostics_value("paused vehicles") == "0", 20.0))
 
     # -- contacts ----------------------------------------------------------------------
     def fly_into_each_other(self):
@@ -473,6 +540,64 @@ class SwarmTest(unittest.TestCase):
         self.assertGreater(numbers["a1"][-1][1][2], 0.3)
         self.assertGreater(numbers["a0"][-1][1][2], 0.001)
         self.assertNotEqual(numbers["a0"][-1][1], numbers["a1"][-1][1])
+
+    # -- one vehicle paused in lockstep --------------------------------------------------
+    def test_pause_lockstep(self):
+        if self.scenario() != "pause_lockstep":
+            self.skipTest("scenario pause_lockstep only")
+        from quadcopter_sim.msg import RotorSpeeds
+
+        steps_per_period = int(round(PERIOD / 0.001))
+        names = ("a0", "a1", "b0", "b1")
+        odom = {n: Recorder("/%s/odom" % n, Odometry) for n in names}
+        for n, r in odom.items():
+            self.assertTrue(wait_until(lambda: r.all(), STARTUP_TIMEOUT), "%s: no initial odometry" % n)
+        publishers = {n: rospy.Publisher("/%s/command/rotor_speeds" % n, RotorSpeeds, queue_size=100) for n in names}
+        self.assertTrue(wait_until(lambda: all(p.get_num_connections() > 0 for p in publishers.values()),
+                                   STARTUP_TIMEOUT))
+        for service in ("/b1/sim/pause", "/b1/sim/unpause"):
+            rospy.wait_for_service(service, STARTUP_TIMEOUT)
+        pause, unpause = rospy.ServiceProxy("/b1/sim/pause", Empty), rospy.ServiceProxy("/b1/sim/unpause", Empty)
+        pacing = commands_for(0) * (PAUSE_PERIODS // PERIODS + 1)  # a0, b0: one per period
+        own = commands_for(1) * (PAUSE_PERIODS // PERIODS + 1)  # a1, b1: one per period of their own time
+        b1_period, b1_sent, b1_paused = 0, False, False
+        for k in range(PAUSE_PERIODS):
+            if k == PAUSE_AT:
+                # Its command for the period it will resume in, then the pause (in either
+                # order on the physics thread: taken before the pause or kept for after it).
+                publishers["b1"].publish(rotor_speeds_message(own[b1_period]))
+                b1_period, b1_sent = b1_period + 1, True
+                pause()
+                b1_paused = True
+            if k == PAUSE_AT + PAUSED_PERIODS:
+                unpause()
+                b1_paused = False
+            for n in ("a0", "b0"):
+                publishers[n].publish(rotor_speeds_message(pacing[k]))
+            publishers["a1"].publish(rotor_speeds_message(own[k]))
+            if not b1_paused:
+                if b1_sent:
+                    b1_sent = False
+                else:
+                    publishers["b1"].publish(rotor_speeds_message(own[b1_period]))
+                    b1_period += 1
+            stamp = rospy.Time(0, (k + 1) * steps_per_period * 1000000)
+            running = ["a0", "a1", "b0"] + ([] if b1_paused else ["b1"])
+            self.assertTrue(wait_until(lambda: all(odom[n].stamped(stamp) is not None for n in running), 20.0),
+                            "the swarms did not advance period %d" % k)
+        time.sleep(0.5)  # anything late of b1 would arrive
+        numbers = {n: [(m.header.stamp.to_nsec(), odom_numbers(m)) for m in r.all()] for n, r in odom.items()}
+        self.assertEqual(len(numbers["a1"]), PAUSE_PERIODS + 1)
+        self.assertEqual(numbers["a0"], numbers["b0"])
+        # b1: nothing while paused, then a1's values, its stamps later by the pause.
+        self.assertEqual(len(numbers["b1"]), PAUSE_PERIODS + 1 - PAUSED_PERIODS)
+        shift = PAUSED_PERIODS * steps_per_period * 1000000
+        for j, (stamp, values) in enumerate(numbers["b1"]):
+            a_stamp, a_values = numbers["a1"][j]
+            self.assertEqual(values, a_values, "b1's odometry %d differs from a1's" % j)
+            self.assertEqual(stamp, a_stamp + (shift if j > PAUSE_AT else 0), "b1's odometry %d" % j)
+        self.assertGreater(numbers["b1"][-1][1][2], 0.001)  # it flew
+        self.assertNotEqual(numbers["b1"][-1][1], numbers["a1"][-1][1])  # a1 flew further: the check can fail
 
     # -- a fleet in two processes --------------------------------------------------------
     def test_fleet(self):
