@@ -67,6 +67,21 @@ def node_pid(name):
 class TimeFaults(unittest.TestCase):
     """One test per case; the launch file's ~case selects which one runs (__main__)."""
 
+    def suspend_node(self, diagnostics, odom, run_on):
+        """Stops the node for 1 s (SIGSTOP) and continues it; returns once it has published
+        odom for `run_on` wall seconds since and counted the schedule reset. Returns the
+        wall time of the continue."""
+        resets = diagnostics.get("schedule resets")
+        pid = node_pid(NS + "/sim")
+        os.kill(pid, signal.SIGSTOP)
+        time.sleep(1.0)  # the fault itself: 1 s suspended (not a wait for something)
+        resumed = time.time()
+        os.kill(pid, signal.SIGCONT)
+        self.assertTrue(wait_until(lambda: odom and odom[-1][0] > resumed + run_on, 10.0))
+        self.assertTrue(wait_until(lambda: diagnostics.get("schedule resets") > resets, 5.0),
+                        "the schedule reset was not counted")
+        return resumed
+
     def test_lossless(self):
         # rosbag record takes messages through a subscription queue of 100 per topic;
         # when other work starves it of CPU for longer than that queue lasts, it drops
@@ -127,15 +142,7 @@ class TimeFaults(unittest.TestCase):
         rospy.Subscriber(NS + "/odom", Odometry, lambda m: odom.append((time.time(), m.header.stamp.to_sec())),
                          queue_size=10000)
         self.assertTrue(wait_until(lambda: len(odom) > 100 and diagnostics.get("schedule resets") is not None, 30.0))
-        resets = diagnostics.get("schedule resets")
-        pid = node_pid(NS + "/sim")
-        os.kill(pid, signal.SIGSTOP)
-        time.sleep(1.0)  # the fault itself: 1 s suspended (not a wait for something)
-        resumed = time.time()
-        os.kill(pid, signal.SIGCONT)
-        self.assertTrue(wait_until(lambda: odom and odom[-1][0] > resumed + 2.0, 10.0))
-        self.assertTrue(wait_until(lambda: diagnostics.get("schedule resets") > resets, 5.0),
-                        "the schedule reset was not counted")
+        resumed = self.suspend_node(diagnostics, odom, 2.0)
         after = [o for o in odom if o[0] > resumed + 0.2]
         # No burst: at 100 Hz, 10 s of wall time never carries more than ~1 s of stamps.
         window = [o for o in odom if resumed <= o[0] <= resumed + 0.3]
@@ -159,15 +166,7 @@ class TimeFaults(unittest.TestCase):
         # 2 s of wall time at factor 2: the stamps are about 2 s ahead of ROS time.
         self.assertTrue(wait_until(lambda: len(odom) > 400 and diagnostics.get("schedule resets") is not None, 30.0))
         self.assertGreater(odom[-1][1] - odom[-1][0], 1.0, "the stamps do not run ahead at factor 2")
-        resets = diagnostics.get("schedule resets")
-        pid = node_pid(NS + "/sim")
-        os.kill(pid, signal.SIGSTOP)
-        time.sleep(1.0)  # the fault itself: 1 s suspended (not a wait for something)
-        resumed = time.time()
-        os.kill(pid, signal.SIGCONT)
-        self.assertTrue(wait_until(lambda: odom and odom[-1][0] > resumed + 1.0, 10.0))
-        self.assertTrue(wait_until(lambda: diagnostics.get("schedule resets") > resets, 5.0),
-                        "the schedule reset was not counted")
+        resumed = self.suspend_node(diagnostics, odom, 1.0)
         # (The first messages can include the latched one from before the connection.)
         stamps = [s for _, s in odom[20:]]
         steps = [b - a for a, b in zip(stamps, stamps[1:])]
