@@ -11,12 +11,13 @@
 //  - setCommand / setDisturbance / setState accept exactly what their contracts
 //    say and change nothing when they refuse;
 // then the same vehicle as a Vehicle (the per-vehicle unit), with fuzzed limits and
-// inputs (commands, wind, wrenches in named frames, set_state, set_velocity, reset,
+// inputs (commands, wind, wrenches in named frames, set_state, set_velocity, reset, pause,
 // the noise switch, steps and samples):
 //  - the constructor throws exactly when VehicleConfig::validate() finds a problem;
 //  - every answer is labelled: accepted with an empty reason, clamped with one that
 //    starts "clamped: ", rejected with one that starts "rejected: ", and a rejection
 //    changes neither the state, the command nor the wind;
+//  - a paused vehicle's step moves neither its state nor its own step count;
 //  - an accepted set_state or set_velocity is within the limits, and the state is
 //    always finite with a unit quaternion.
 // A violation aborts (libFuzzer then saves the input as a crash).
@@ -242,6 +243,7 @@ void fuzzVehicle(FuzzedDataProvider& in, const qs::Parameters& p, const qs::Simu
       case 6:
         input = false;
         v.setNoiseEnabled(in.ConsumeBool());
+        v.setPaused(in.ConsumeIntegralInRange<int>(0, 3) == 0);  // a quarter of the time held
         v.sampleDue(&sample);
         require(sample.state.isValid(), "a sample's state is not valid");
         break;
@@ -251,8 +253,12 @@ void fuzzVehicle(FuzzedDataProvider& in, const qs::Parameters& p, const qs::Simu
         const int steps = in.ConsumeIntegralInRange<int>(1, 500);
         for (int i = 0; i < steps; ++i)
         {
+          const qs::State held = v.state();
+          const std::uint64_t own_steps = v.ownStepCount();
           v.step();
           require(v.state().isValid(), "a vehicle step left an invalid state");
+          if (v.paused())
+            require(same(v.state(), held) && v.ownStepCount() == own_steps, "a paused vehicle's step moved it");
         }
         require(!v.outOfBounds() || !v.boundExcursion().empty(), "out of bounds without a reported excursion");
         break;
