@@ -35,11 +35,11 @@ RosPublisherSink::RosPublisherSink(const std::vector<ros::NodeHandle>& vehicle_h
   }
   ros::NodeHandle nh(shared);
   // What tf2_ros::TransformBroadcaster advertises, with the outputs' queue length.
-  tf_ = nh.advertise<tf2_msgs::TFMessage>("/tf", queue);
+  tf_ = DirectPublisher(nh.advertise<tf2_msgs::TFMessage>("/tf", queue));
   if (options.markers)
     markers_ = nh.advertise<visualization_msgs::MarkerArray>(options.markers_topic, 1);
   if (options.clock)
-    clock_ = nh.advertise<rosgraph_msgs::Clock>("/clock", queue);
+    clock_ = DirectPublisher(nh.advertise<rosgraph_msgs::Clock>("/clock", queue));
   if (options.publisher_thread)
     thread_ = std::make_unique<ThreadedSink>(&direct_);
 }

@@ -59,7 +59,10 @@ class RosPublisherSink : public OutputSink
   };
   std::vector<VehicleDescription> vehicles_;
   std::vector<Publishers> publishers_;
-  ros::Publisher tf_, markers_, clock_;
+  /// /tf and /clock are published at most once a step each, /clock at every step by
+  /// default: past roscpp's lookup too.
+  DirectPublisher tf_, clock_;
+  ros::Publisher markers_;
   mutable std::mutex lateness_mutex_;
   LatenessHistogram lateness_;
 
