@@ -36,7 +36,7 @@ rotor_speeds and /clock as own_recording.test does, unpauses it, lets it run for
   first after a jump), to show that the check finds it.
 
 With --offline, each run is followed by the offline tool on the same machine at the
-same time (the default outputs, no /clock, 100 simulated seconds) as a baseline: its
+same time (the default outputs, no /clock, 1000 simulated seconds) as a baseline: its
 steps per second x the time step is the factor it reaches.
 
 Usage: benchmark/own_recording.py [--factors 500 2000 100000] [--duration 5] [--runs 1]
@@ -239,6 +239,20 @@ def check_bag(topics, conn, record_ns, stamp_ns, periods, steps, jumps_allowed):
     return problems, figures
 
 
+def thread_cpu(pid):
+    """CPU time [s] of each thread of process `pid` so far: {thread id: seconds}."""
+    tick = os.sysconf("SC_CLK_TCK")
+    cpu = {}
+    for tid in os.listdir("/proc/%d/task" % pid):
+        try:
+            with open("/proc/%d/task/%s/stat" % (pid, tid)) as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        cpu[int(tid)] = (int(fields[11]) + int(fields[12])) / tick  # utime + stime
+    return cpu
+
+
 def node_run(rospy, factor, duration, bag_path, clock, clock_rate, source, drop=None):
     from diagnostic_msgs.msg import DiagnosticArray
     from std_srvs.srv import Empty
@@ -274,6 +288,8 @@ def node_run(rospy, factor, duration, bag_path, clock, clock_rate, source, drop=
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         rospy.wait_for_service(NS + "/sim/unpause", timeout=60.0)
+        cpu_start = thread_cpu(node.pid)
+        steps_start = samples[-1][3] if samples else 0
         rospy.ServiceProxy(NS + "/sim/unpause", Empty)()
         start = time.monotonic()
         time.sleep(duration)
@@ -287,6 +303,8 @@ def node_run(rospy, factor, duration, bag_path, clock, clock_rate, source, drop=
         final = settled()[-1]
         if settled()[-2][3] != final[3]:
             raise RuntimeError("the step count moves while paused")
+        cpu = thread_cpu(node.pid)
+        cpu = {t: c - cpu_start.get(t, 0.0) for t, c in cpu.items()}  # of the run
         node.send_signal(signal.SIGINT)  # stops the physics thread and closes the bag
         node.wait(timeout=120)
     finally:
@@ -316,10 +334,10 @@ def node_run(rospy, factor, duration, bag_path, clock, clock_rate, source, drop=
     problems, figures = check_bag(topics, conn, record_ns, stamp_ns, periods, steps, 0 if source else resets)
     return {"achieved": achieved, "simulated": steps * TIME_STEP, "resets": resets, "size": size,
             "messages": figures["messages"], "problems": problems, "figures": figures,
-            "read": time.monotonic() - read_start}
+            "read": time.monotonic() - read_start, "run steps": steps - steps_start, "cpu": sum(cpu.values()), "busiest": max(cpu.values())}
 
 
-def offline_rate(workdir, duration=100.0):
+def offline_rate(workdir, duration=1000.0):
     csv = os.path.join(workdir, "hover.csv")
     with open(csv, "w") as f:
         f.write("0, 620, 621, 620, 621\n")
@@ -376,8 +394,11 @@ def main():
                 if args.offline:
                     line += "  %14.0f" % (offline_rate(workdir) * TIME_STEP)
                 print(line)
-                print("           (%d steps with outputs; %d jumps backwards; bag read and checked in %.1f s)"
-                      % (result["figures"].get("groups", 0), result["figures"]["backward jumps"], result["read"]))
+                print("           (%d steps with outputs; %d jumps backwards; node CPU %.2f s, busiest thread %.2f s: "
+                      "%.1f us per step; bag read and checked in %.1f s)"
+                      % (result["figures"].get("groups", 0), result["figures"]["backward jumps"], result["cpu"],
+                         result["busiest"], 1e6 * result["cpu"] / max(1, result["run steps"]),
+                         result["read"]))
                 sys.stdout.flush()
     finally:
         shutil.rmtree(workdir, ignore_errors=True)
