@@ -26,10 +26,13 @@ rotor_speeds and /clock as own_recording.test does, unpauses it, lets it run for
   stamp must advance by exactly their steps x 1 ms (+-1 ns of rounding), except
   at a "jump". As /clock source the stamps are simulated time and no jump is
   allowed. On the wall clock (--wall) the stamps follow ROS time: each schedule
-  reset moves their origin (docs/time.md), so at a reset the stamps jump (at a
-  factor the node cannot reach, it resets about every 100 steps, and most jumps
-  go backwards); the jumps are counted, must not outnumber the node's schedule
-  resets, and the group pattern and the count N still hold across them. A check
+  reset moves their origin (docs/time.md), so at a reset the stamps jump. At a
+  factor the node cannot reach it is late at every wake-up and resets at every
+  step with an output, each of which is then stamped with the ROS time of its
+  wake-up (the stamps of consecutive groups lie microseconds apart, not 5 ms):
+  there the stamps say nothing about simulated time. The jumps are counted and
+  must not outnumber the node's schedule resets; the group pattern and the count
+  N hold across them. A check
   of each stream's stamps alone could not see a message lost at such a jump (nor
   one lost after the last one kept); the group order in the file and N can:
   --drop K removes the K-th message from what is read (e.g. the last one, or the
