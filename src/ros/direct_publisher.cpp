@@ -15,6 +15,11 @@ void DirectPublisher::Latched::push(const ros::SubscriberLinkPtr& link)
 {
   // As Publisher::Impl::pushLastMessage.
   std::lock_guard<std::mutex> lock(mutex);
+  if (deferred)
+  {
+    message = deferred();
+    deferred = nullptr;
+  }
   if (message.buf)
     link->enqueueMessage(message, true, true);
 }
@@ -89,6 +94,7 @@ void DirectPublisher::fallBack() const
   {
     std::lock_guard<std::mutex> lock(latched_->mutex);
     latched_->message = ros::SerializedMessage();
+    latched_->deferred = nullptr;
   }
 }
 

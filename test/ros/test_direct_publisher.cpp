@@ -1,6 +1,7 @@
 // DirectPublisher against ros::Publisher, in one process (so through roscpp's
 // intra-process links, the nodelets' path): a late subscriber of a latched topic gets
-// the last message once, a live subscriber of the same C++ type gets the message
+// the last message once (also one kept unserialised while nobody listened, with its
+// sequence number), a live subscriber of the same C++ type gets the message
 // itself (no copy), and the topic goes when the publisher goes. The inter-process
 // path (serialised, the poll thread woken) is checked by swarm_lockstep.test, whose
 // test process subscribes late to the latched topics of a swarm and a single node.
@@ -86,6 +87,47 @@ TEST(DirectPublisher, LateSubscriberGetsWhatRosPublisherWouldGive)
   spinFor(kSettle);
   ASSERT_EQ(from_direct.messages.size(), from_plain.messages.size());
   EXPECT_EQ(from_direct.messages.back()->pose.pose.position.x, from_plain.messages.back()->pose.pose.position.x);
+}
+
+TEST(DirectPublisher, LatchedMessagePublishedToNobodyArrivesAsRosPublisherSendsIt)
+{
+  // While nobody listens, DirectPublisher keeps a latched topic's message unserialised
+  // and serialises it only when a subscriber connects: the subscriber must get the
+  // same message, with the same header sequence number, as from ros::Publisher; and
+  // the numbering goes on from there.
+  ros::NodeHandle nh("~");
+  ros::Publisher plain = nh.advertise<nav_msgs::Odometry>("plain_seq", 10, true);
+  DirectPublisher direct(nh.advertise<nav_msgs::Odometry>("direct_seq", 10, true));
+  ASSERT_TRUE(direct.direct());
+  for (double x : { 6.0, 7.0, 8.0 })
+  {
+    plain.publish(odometry(x));
+    direct.publish(odometry(x));
+  }
+  spinFor(kSettle);  // roscpp's poll thread numbers the plain publisher's queued messages
+  Received from_plain, from_direct;
+  ros::Subscriber a = nh.subscribe("plain_seq", 10, &Received::add, &from_plain);
+  ros::Subscriber b = nh.subscribe("direct_seq", 10, &Received::add, &from_direct);
+  ASSERT_TRUE(waitFor([&] { return !from_plain.messages.empty() && !from_direct.messages.empty(); }, kTimeout));
+  spinFor(kSettle);
+  ASSERT_EQ(from_plain.messages.size(), 1u);
+  ASSERT_EQ(from_direct.messages.size(), 1u);
+  EXPECT_EQ(from_direct.messages[0]->pose.pose.position.x, 8.0);
+  EXPECT_EQ(from_direct.messages[0]->header.frame_id, "world");
+  EXPECT_EQ(from_direct.messages[0]->header.seq, from_plain.messages[0]->header.seq);
+  EXPECT_EQ(from_direct.messages[0]->header.seq, 2u);  // the third message: 0, 1, 2
+
+  // With a subscriber, the next message goes out at once; a later subscriber gets it.
+  plain.publish(odometry(9.0));
+  direct.publish(odometry(9.0));
+  ASSERT_TRUE(waitFor([&] { return from_plain.messages.size() == 2 && from_direct.messages.size() == 2; }, kTimeout));
+  EXPECT_EQ(from_direct.messages[1]->pose.pose.position.x, 9.0);
+  Received late;
+  ros::Subscriber c = nh.subscribe("direct_seq", 10, &Received::add, &late);
+  ASSERT_TRUE(waitFor([&] { return !late.messages.empty(); }, kTimeout));
+  spinFor(kSettle);
+  ASSERT_EQ(late.messages.size(), 1u);
+  EXPECT_EQ(late.messages[0]->pose.pose.position.x, 9.0);
 }
 
 TEST(DirectPublisher, LiveSubscriberInTheProcessGetsTheMessageItself)

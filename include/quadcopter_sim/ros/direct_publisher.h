@@ -43,6 +43,8 @@
 // (late latched subscribers, inter- and intra-process) check it.
 #pragma once
 
+#include <cstring>
+#include <functional>
 #include <mutex>
 #include <typeinfo>
 
@@ -85,6 +87,8 @@ class DirectPublisher
   {
     std::mutex mutex;
     ros::SerializedMessage message;
+    /// A message published while nobody listened, serialised only when a subscriber connects.
+    std::function<ros::SerializedMessage()> deferred;
     void push(const ros::SubscriberLinkPtr& link);
   };
 
@@ -109,6 +113,31 @@ void DirectPublisher::publish(const boost::shared_ptr<M>& message) const
   // TopicManager::publish, after its lookup.
   ros::SerializedMessage m;
   const bool latching = publication_->isLatching();
+  if (latched_)
+  {
+    // Nobody listens: what roscpp would do is serialise the message, queue it for no
+    // one and keep it as the latched message. Keep the message instead and serialise
+    // it only if a subscriber connects while it is the last one (Latched::push), with
+    // the sequence number it would have had. Checked under the latched message's
+    // lock, which the push hook takes too: a subscriber that connects now gets either
+    // this message from the hook or it from the publication below.
+    std::lock_guard<std::mutex> lock(latched_->mutex);
+    if (!publication_->hasSubscribers())
+    {
+      const std::uint32_t seq = publication_->incrementSequence();
+      latched_->message = ros::SerializedMessage();
+      latched_->deferred = [message, seq]
+      {
+        ros::SerializedMessage bytes = ros::serialization::serializeMessage(*message);
+        // Publication::enqueueMessage writes the sequence number into the header
+        // (its first field, right after the length).
+        if (ros::message_traits::hasHeader<M>())
+          std::memcpy(bytes.message_start, &seq, sizeof seq);
+        return bytes;
+      };
+      return;
+    }
+  }
   if (publication_->hasSubscribers() || latching)
   {
     bool serialize = false;
@@ -139,6 +168,7 @@ void DirectPublisher::publish(const boost::shared_ptr<M>& message) const
   {
     std::lock_guard<std::mutex> lock(latched_->mutex);
     latched_->message = m;
+    latched_->deferred = nullptr;
   }
 }
 
