@@ -370,15 +370,22 @@ def main():
     parser.add_argument("--dir", default=None, help="where the bags are written")
     args = parser.parse_args()
 
-    port = random.randint(20000, 40000)
-    os.environ["ROS_MASTER_URI"] = "http://localhost:%d" % port
-    master = subprocess.Popen(["rosmaster", "--core", "-p", str(port)], stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL)
+    import rosgraph
+    master = None
+    for attempt in range(3):  # a random port may be taken: another one then
+        port = random.randint(20000, 40000)
+        os.environ["ROS_MASTER_URI"] = "http://localhost:%d" % port
+        master = subprocess.Popen(["rosmaster", "--core", "-p", str(port)], stdout=subprocess.DEVNULL,
+                                  stderr=subprocess.DEVNULL)
+        if wait_until(lambda: rosgraph.Master("/own_recording").is_online() or master.poll() is not None, 20.0) \
+                and master.poll() is None:
+            break
+        master.kill()
+        master.wait()
+    else:
+        raise RuntimeError("the ROS master did not come up")
     workdir = tempfile.mkdtemp(prefix="quadcopter_sim_own_recording_", dir=args.dir)
     try:
-        import rosgraph
-        if not wait_until(lambda: rosgraph.Master("/own_recording").is_online(), 20.0):
-            raise RuntimeError("the ROS master did not come up")
         import rospy
         # Before /use_sim_time is set: this process stays on the wall clock (and does not
         # subscribe to the node's /clock).
