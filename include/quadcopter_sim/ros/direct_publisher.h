@@ -10,11 +10,16 @@
 // Publisher::publish(const boost::shared_ptr<M>&) + TopicManager::publish do after
 // their lookup (ros_comm clients/roscpp/src/libros/publisher.cpp, topic_manager.cpp):
 //   - no subscriber and not latched: only the publication's sequence number advances;
+//   - no subscriber and latched: the sequence number advances and the message is kept
+//     as it is; roscpp would serialise it and queue it for no one, but it is only
+//     serialised (with that sequence number in its header) if a subscriber connects
+//     while it is the last one (see "the latched message" below);
 //   - otherwise it asks the publication which kinds of subscriber it has
 //     (getPublishTypes): same-process subscribers of the same C++ type get the
 //     message itself (no copy, as nodelets do), the rest get it serialised, and a
-//     latched topic is always serialised; Publication::publish then queues it, and a
-//     serialised message wakes roscpp's poll thread (PollSet::signal);
+//     latched topic (with a subscriber) is always serialised; Publication::publish
+//     then queues it, and a serialised message wakes roscpp's poll thread
+//     (PollSet::signal);
 //   - the latched message. roscpp 1.15 keeps a topic's latched message in the
 //     Publisher's own private Impl (Publisher::publish stores it there, after the
 //     publication's publish), not in the Publication: a subscriber that connects
