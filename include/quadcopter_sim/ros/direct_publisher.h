@@ -10,11 +10,16 @@
 // Publisher::publish(const boost::shared_ptr<M>&) + TopicManager::publish do after
 // their lookup (ros_comm clients/roscpp/src/libros/publisher.cpp, topic_manager.cpp):
 //   - no subscriber and not latched: only the publication's sequence number advances;
+//   - no subscriber and latched: the sequence number advances and the message is kept
+//     as it is; roscpp would serialise it and queue it for no one, but it is only
+//     serialised (with that sequence number in its header) if a subscriber connects
+//     while it is the last one (see "the latched message" below);
 //   - otherwise it asks the publication which kinds of subscriber it has
 //     (getPublishTypes): same-process subscribers of the same C++ type get the
 //     message itself (no copy, as nodelets do), the rest get it serialised, and a
-//     latched topic is always serialised; Publication::publish then queues it, and a
-//     serialised message wakes roscpp's poll thread (PollSet::signal);
+//     latched topic (with a subscriber) is always serialised; Publication::publish
+//     then queues it, and a serialised message wakes roscpp's poll thread
+//     (PollSet::signal);
 //   - the latched message. roscpp 1.15 keeps a topic's latched message in the
 //     Publisher's own private Impl (Publisher::publish stores it there, after the
 //     publication's publish), not in the Publication: a subscriber that connects
@@ -43,6 +48,8 @@
 // (late latched subscribers, inter- and intra-process) check it.
 #pragma once
 
+#include <cstring>
+#include <functional>
 #include <mutex>
 #include <typeinfo>
 
@@ -85,6 +92,8 @@ class DirectPublisher
   {
     std::mutex mutex;
     ros::SerializedMessage message;
+    /// A message published while nobody listened, serialised only when a subscriber connects.
+    std::function<ros::SerializedMessage()> deferred;
     void push(const ros::SubscriberLinkPtr& link);
   };
 
@@ -109,6 +118,31 @@ void DirectPublisher::publish(const boost::shared_ptr<M>& message) const
   // TopicManager::publish, after its lookup.
   ros::SerializedMessage m;
   const bool latching = publication_->isLatching();
+  if (latched_)
+  {
+    // Nobody listens: what roscpp would do is serialise the message, queue it for no
+    // one and keep it as the latched message. Keep the message instead and serialise
+    // it only if a subscriber connects while it is the last one (Latched::push), with
+    // the sequence number it would have had. Checked under the latched message's
+    // lock, which the push hook takes too: a subscriber that connects now gets either
+    // this message from the hook or it from the publication below.
+    std::lock_guard<std::mutex> lock(latched_->mutex);
+    if (!publication_->hasSubscribers())
+    {
+      const std::uint32_t seq = publication_->incrementSequence();
+      latched_->message = ros::SerializedMessage();
+      latched_->deferred = [message, seq]
+      {
+        ros::SerializedMessage bytes = ros::serialization::serializeMessage(*message);
+        // Publication::enqueueMessage writes the sequence number into the header
+        // (its first field, right after the length).
+        if (ros::message_traits::hasHeader<M>())
+          std::memcpy(bytes.message_start, &seq, sizeof seq);
+        return bytes;
+      };
+      return;
+    }
+  }
   if (publication_->hasSubscribers() || latching)
   {
     bool serialize = false;
@@ -139,6 +173,7 @@ void DirectPublisher::publish(const boost::shared_ptr<M>& message) const
   {
     std::lock_guard<std::mutex> lock(latched_->mutex);
     latched_->message = m;
+    latched_->deferred = nullptr;
   }
 }
 
