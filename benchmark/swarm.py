@@ -39,6 +39,7 @@ from geometry_msgs.msg import PoseStamped
 
 PHYSICS_RATE = 1000.0
 SPACING = 2.0
+BATCH = 4  # setpoint topics advertised at a time (below rospy's listen backlog of 5)
 TICKS = os.sysconf("SC_CLK_TCK")
 
 
@@ -94,27 +95,40 @@ def measure(count, duration, diagnostics, binary=None, profile=None):
     process = subprocess.Popen([binary, "__name:=swarm"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     publishers = []
     try:
-        deadline = time.monotonic() + 60.0
+        deadline = time.monotonic() + 60.0 + count / 10.0  # start-up: every topic and service advertised
         while diagnostics.get() is None and time.monotonic() < deadline:
             time.sleep(0.2)
         if diagnostics.get() is None:
             raise RuntimeError("the swarm of %d did not come up" % count)
         columns = max(1, int(-(-count ** 0.5 // 1)))
-        for i in range(count):
-            p = rospy.Publisher("/uav%d/setpoint" % i, PoseStamped, queue_size=1, latch=True)
-            m = PoseStamped()
-            m.header.frame_id = "world"
-            m.pose.position.x = SPACING * (i % columns)
-            m.pose.position.y = SPACING * (i // columns)
-            m.pose.position.z = 1.5
-            m.pose.orientation.w = 1.0
-            p.publish(m)
-            publishers.append(p)
+        # The setpoints in batches, each connected before the next is advertised: rospy
+        # accepts connections with a listen backlog of 5, so hundreds of subscriptions
+        # connecting at once to one rospy node lose their SYNs and come back only after
+        # TCP's retransmission back-off (minutes for the last of them).
+        for first in range(0, count, BATCH):
+            batch = []
+            for i in range(first, min(count, first + BATCH)):
+                p = rospy.Publisher("/uav%d/setpoint" % i, PoseStamped, queue_size=1, latch=True)
+                m = PoseStamped()
+                m.header.frame_id = "world"
+                m.pose.position.x = SPACING * (i % columns)
+                m.pose.position.y = SPACING * (i // columns)
+                m.pose.position.z = 1.5
+                m.pose.orientation.w = 1.0
+                p.publish(m)
+                batch.append(p)
+            batch_deadline = time.monotonic() + 30.0
+            while time.monotonic() < batch_deadline and any(p.get_num_connections() == 0 for p in batch):
+                time.sleep(0.01)
+            publishers.extend(batch)
         # Warm-up: every vehicle flying before the window opens: each controller has taken
         # its setpoint and armed (the swarm's diagnostics count both), then take-off begun.
         deadline = time.monotonic() + 60.0 + count / 20.0
+        started = time.monotonic()
         while time.monotonic() < deadline and flying(diagnostics.get()[1]) < count:
             time.sleep(0.5)
+        sys.stderr.write("  %d vehicles: %d flying after %.1f s of warm-up\n" %
+                         (count, flying(diagnostics.get()[1]), time.monotonic() - started))
         if flying(diagnostics.get()[1]) < count:
             raise RuntimeError("only %d of %d vehicles took their setpoint and armed" %
                                (flying(diagnostics.get()[1]), count))
