@@ -82,6 +82,21 @@ def load(namespace, count):
         rosparam.set_param_raw(namespace + "/" + key, value)
 
 
+def hover_setpoint(i, count):
+    """The setpoint 1.5 m above vehicle i's start on the swarm's square grid of `count`
+    (grid/columns left out: the smallest square that holds them), in the world frame."""
+    columns = 1
+    while columns * columns < count:
+        columns += 1
+    m = PoseStamped()
+    m.header.frame_id = "world"
+    m.pose.position.x = SPACING * (i % columns)
+    m.pose.position.y = SPACING * (i // columns)
+    m.pose.position.z = 1.5
+    m.pose.orientation.w = 1.0
+    return m
+
+
 def flying(values):
     """Vehicles whose in-process controller took a setpoint and is armed, by the swarm's
     own diagnostics (armed controllers, bounded by the setpoints it accepted)."""
@@ -100,7 +115,6 @@ def measure(count, duration, diagnostics, binary=None, profile=None):
             time.sleep(0.2)
         if diagnostics.get() is None:
             raise RuntimeError("the swarm of %d did not come up" % count)
-        columns = max(1, int(-(-count ** 0.5 // 1)))
         # The setpoints in batches, each connected before the next is advertised: rospy
         # accepts connections with a listen backlog of 5, so hundreds of subscriptions
         # connecting at once to one rospy node lose their SYNs and come back only after
@@ -109,13 +123,7 @@ def measure(count, duration, diagnostics, binary=None, profile=None):
             batch = []
             for i in range(first, min(count, first + BATCH)):
                 p = rospy.Publisher("/uav%d/setpoint" % i, PoseStamped, queue_size=1, latch=True)
-                m = PoseStamped()
-                m.header.frame_id = "world"
-                m.pose.position.x = SPACING * (i % columns)
-                m.pose.position.y = SPACING * (i // columns)
-                m.pose.position.z = 1.5
-                m.pose.orientation.w = 1.0
-                p.publish(m)
+                p.publish(hover_setpoint(i, count))
                 batch.append(p)
             batch_deadline = time.monotonic() + 30.0
             while time.monotonic() < batch_deadline and any(p.get_num_connections() == 0 for p in batch):

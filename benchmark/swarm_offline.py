@@ -25,25 +25,16 @@ import rosbag
 import roslib.packages
 import rospkg
 import rospy
-from geometry_msgs.msg import PoseStamped
 
-SPACING = 2.0
+from swarm import SPACING, hover_setpoint  # benchmark/swarm.py: the same grid and setpoints
 SUMMARY = re.compile(r"(\d+) vehicles, (\d+) steps \(([\d.e+-]+) s simulated\) in ([\d.e+-]+) s wall")
 
 
 def setpoints_bag(path, count):
-    columns = 1
-    while columns * columns < count:
-        columns += 1
     with rosbag.Bag(path, "w") as bag:
         for i in range(count):
-            message = PoseStamped()
-            message.header.frame_id = "world"
-            message.pose.position.x = SPACING * (i % columns)
-            message.pose.position.y = SPACING * (i // columns)
-            message.pose.position.z = 1.5
-            message.pose.orientation.w = 1.0
-            bag.write("/uav%d/setpoint" % i, message, rospy.Time(0, 1))  # unstamped: from the start
+            # unstamped: from the start
+            bag.write("/uav%d/setpoint" % i, hover_setpoint(i, count), rospy.Time(0, 1))
 
 
 def main():

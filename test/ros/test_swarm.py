@@ -177,6 +177,16 @@ def commands_for(vehicle):
     return [[rng.uniform(640.0, 680.0) for _ in range(4)] for _ in range(PERIODS)]
 
 
+def fly_above_start(vehicles, altitude):
+    """Sends every vehicle to `altitude` above its start; returns their targets by name."""
+    targets = {}
+    for n, v in vehicles.items():
+        start = v.latest().pose.pose.position
+        targets[n] = (start.x, start.y, altitude)
+        v.fly_to(*targets[n])
+    return targets
+
+
 class SwarmTest(unittest.TestCase):
     def scenario(self):
         return rospy.get_param("~scenario")
@@ -257,9 +267,7 @@ class SwarmTest(unittest.TestCase):
             self.skipTest("scenario real_time only")
         names = ["uav%d" % i for i in range(rospy.get_param("~count"))]
         tf_messages = Recorder("/tf", TFMessage)
-        vehicles = {n: Vehicle("/" + n) for n in names}
-        for n, v in vehicles.items():
-            self.assertTrue(v.wait_ready(STARTUP_TIMEOUT), "%s did not come up" % n)
+        vehicles = self.vehicles_up(names)
         # Standing on the ground until the first setpoint.
         time.sleep(0.5)
         for n, v in vehicles.items():
@@ -285,18 +293,11 @@ class SwarmTest(unittest.TestCase):
             self.skipTest("scenario pause only")
         from quadcopter_sim.msg import RotorSpeeds
 
-        names = ["uav0", "uav1", "uav2"]
-        vehicles = {n: Vehicle("/" + n) for n in names}
         imu = Recorder("/uav1/imu", Imu)
         rotor_speeds = Recorder("/uav1/rotor_speeds", RotorSpeeds)
         tf_messages = Recorder("/tf", TFMessage)
-        for n, v in vehicles.items():
-            self.assertTrue(v.wait_ready(STARTUP_TIMEOUT), "%s did not come up" % n)
-        targets = {}
-        for n, v in vehicles.items():
-            start = v.latest().pose.pose.position
-            targets[n] = (start.x, start.y, 1.0)
-            v.fly_to(*targets[n])
+        vehicles = self.vehicles_up(["uav0", "uav1", "uav2"])
+        targets = fly_above_start(vehicles, 1.0)
         self.assertTrue(vehicles["uav1"].wait_simulated(0.5, 60.0))  # climbing
         rospy.wait_for_service("/uav1/sim/pause", STARTUP_TIMEOUT)
         rospy.ServiceProxy("/uav1/sim/pause", Empty)()
@@ -345,6 +346,13 @@ class SwarmTest(unittest.TestCase):
                         "no contact counted")
         self.assertTrue(b.wait_simulated(3.0, 60.0))
         return a, b, contacts
+
+    def vehicles_up(self, names):
+        """A Vehicle for each name, once every one has come up."""
+        vehicles = {n: Vehicle("/" + n) for n in names}
+        for n, v in vehicles.items():
+            self.assertTrue(v.wait_ready(STARTUP_TIMEOUT), "%s did not come up" % n)
+        return vehicles
 
     def diagnostics_value(self, key, node=None):
         """`key` of the next /diagnostics message (of the swarm node `node`, e.g.
@@ -398,15 +406,8 @@ class SwarmTest(unittest.TestCase):
             self.skipTest("scenario levels only")
         from quadcopter_sim.msg import AttitudeTarget
 
-        names = ["uav0", "uav1", "uav2"]
-        vehicles = {n: Vehicle("/" + n) for n in names}
-        for n, v in vehicles.items():
-            self.assertTrue(v.wait_ready(STARTUP_TIMEOUT), "%s did not come up" % n)
-        targets = {}
-        for n, v in vehicles.items():
-            start = v.latest().pose.pose.position
-            targets[n] = (start.x, start.y, 1.5)
-            v.fly_to(*targets[n])
+        vehicles = self.vehicles_up(["uav0", "uav1", "uav2"])
+        targets = fly_above_start(vehicles, 1.5)
         self.assertTrue(vehicles["uav2"].wait_simulated(FLIGHT, 90.0))
         for n, v in vehicles.items():
             self.assertLess(distance(v.latest(), targets[n]), ARRIVAL_TOLERANCE, n)
@@ -607,9 +608,7 @@ class SwarmTest(unittest.TestCase):
         names = ["uav%d" % i for i in range(count)]
         buffer = tf2_ros.Buffer()
         self.listener = tf2_ros.TransformListener(buffer)  # kept: it listens while it lives
-        vehicles = {n: Vehicle("/" + n) for n in names}
-        for n, v in vehicles.items():
-            self.assertTrue(v.wait_ready(STARTUP_TIMEOUT), "%s did not come up" % n)
+        vehicles = self.vehicles_up(names)
         frames = [n + "/base_link" for n in names]
         self.assertTrue(wait_until(lambda: all(buffer.can_transform("world", f, rospy.Time(0)) for f in frames), 20.0),
                         "one tf tree does not hold every vehicle of both processes")
