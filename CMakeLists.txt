@@ -71,7 +71,7 @@ generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 # Run-time knobs; their defaults come from config/*.yaml (the parameter tables).
 generate_dynamic_reconfigure_options(cfg/SimulatorReconfigure.cfg cfg/ControllerReconfigure.cfg)
 
-# Everything the installed headers and libraries need (include/quadcopter_sim/ros/*.h:
+# Everything the installed headers and libraries need (include/quadcopter_sim/ros/*/*.h:
 # diagnostic_updater and its messages, the message packages, rosbag for bag_writer.h,
 # tf2_ros and tf2_msgs, yaml-cpp for the offline library), so a package that uses them
 # needs only find_package(catkin REQUIRED COMPONENTS quadcopter_sim).
@@ -123,73 +123,79 @@ add_library(${PROJECT_NAME}_core
 # ---------------------------------------------------------------------------
 # The ROS layer: parameter loading, message conversions, the node class.
 add_library(${PROJECT_NAME}_ros
-  src/ros/bag_sink.cpp
-  src/ros/bag_writer.cpp
-  src/ros/controller_config.cpp
-  src/ros/controller_node.cpp
-  src/ros/controller_reconfigure.cpp
-  src/ros/conversions.cpp
-  src/ros/direct_publisher.cpp
-  src/ros/engine.cpp
-  src/ros/external_clock_pacer.cpp
-  src/ros/lockstep_pacer.cpp
-  src/ros/markers.cpp
-  src/ros/named_log.cpp
-  src/ros/own_recording.cpp
-  src/ros/pacer_factory.cpp
-  src/ros/parameter_table.cpp
-  src/ros/ros_publisher_sink.cpp
-  src/ros/simulator_config.cpp
-  src/ros/simulator_diagnostics.cpp
-  src/ros/simulator_node.cpp
-  src/ros/simulator_reconfigure.cpp
-  src/ros/simulator_services.cpp
-  src/ros/swarm_config.cpp
-  src/ros/swarm_inputs.cpp
-  src/ros/swarm_node.cpp
-  src/ros/threaded_sink.cpp
-  src/ros/wall_clock_pacer.cpp
+  # config/: parameter tables, loaders and validation, dynamic_reconfigure
+  src/ros/config/controller_config.cpp
+  src/ros/config/controller_reconfigure.cpp
+  src/ros/config/parameter_table.cpp
+  src/ros/config/simulator_config.cpp
+  src/ros/config/simulator_reconfigure.cpp
+  src/ros/config/swarm_config.cpp
+  # engine/: the physics thread, its input queue and the pacers (when a step runs)
+  src/ros/engine/engine.cpp
+  src/ros/engine/external_clock_pacer.cpp
+  src/ros/engine/lockstep_pacer.cpp
+  src/ros/engine/pacer_factory.cpp
+  src/ros/engine/wall_clock_pacer.cpp
+  # interface/: the rules every front end shares: message decoding, services, diagnostics
+  src/ros/interface/conversions.cpp
+  src/ros/interface/named_log.cpp
+  src/ros/interface/simulator_diagnostics.cpp
+  src/ros/interface/simulator_services.cpp
+  src/ros/interface/swarm_inputs.cpp
+  # nodes/: the front ends: simulator, swarm and controller nodes
+  src/ros/nodes/controller_node.cpp
+  src/ros/nodes/simulator_node.cpp
+  src/ros/nodes/swarm_node.cpp
+  # sinks/: where outputs go: publishers, the bag sink and writer, the own recording, markers
+  src/ros/sinks/bag_sink.cpp
+  src/ros/sinks/bag_writer.cpp
+  src/ros/sinks/direct_publisher.cpp
+  src/ros/sinks/markers.cpp
+  src/ros/sinks/own_recording.cpp
+  src/ros/sinks/ros_publisher_sink.cpp
+  src/ros/sinks/threaded_sink.cpp
 )
 target_link_libraries(${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES})
 add_dependencies(${PROJECT_NAME}_ros ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
 
-add_executable(${PROJECT_NAME}_node src/ros/simulator_node_main.cpp)
+add_executable(${PROJECT_NAME}_node src/ros/nodes/simulator_node_main.cpp)
 target_link_libraries(${PROJECT_NAME}_node ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
 
 # The swarm: N vehicles in one process, one physics thread (in-process controllers, contacts).
-add_executable(${PROJECT_NAME}_swarm src/ros/swarm_node_main.cpp)
+add_executable(${PROJECT_NAME}_swarm src/ros/nodes/swarm_node_main.cpp)
 target_link_libraries(${PROJECT_NAME}_swarm ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
 
 # The reference controller: odom + setpoint in, rotor speed commands out.
-add_executable(${PROJECT_NAME}_controller src/ros/controller_node_main.cpp)
+add_executable(${PROJECT_NAME}_controller src/ros/nodes/controller_node_main.cpp)
 target_link_libraries(${PROJECT_NAME}_controller ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
 
 # The simulator and the controller as nodelets (nodelet_plugins.xml), wrapping the same classes.
 add_library(${PROJECT_NAME}_nodelets
-  src/ros/controller_nodelet.cpp
-  src/ros/simulator_nodelet.cpp
-  src/ros/swarm_nodelet.cpp
+  src/ros/nodes/controller_nodelet.cpp
+  src/ros/nodes/simulator_nodelet.cpp
+  src/ros/nodes/swarm_nodelet.cpp
 )
 target_link_libraries(${PROJECT_NAME}_nodelets ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
 
 # Offline: commands from a bag or CSV in, outputs into a bag (the package's own bag
 # writer or rosbag::Bag); YAML parameter files.
 add_library(${PROJECT_NAME}_offline
-  src/ros/offline.cpp
-  src/ros/yaml_parameters.cpp
+  src/ros/config/yaml_parameters.cpp
+  src/ros/offline/offline.cpp
+  src/ros/offline/offline_cli.cpp
 )
-target_link_libraries(${PROJECT_NAME}_offline ${PROJECT_NAME}_ros ${catkin_LIBRARIES} yaml-cpp)
+target_link_libraries(${PROJECT_NAME}_offline ${PROJECT_NAME}_ros ${catkin_LIBRARIES} ${Boost_LIBRARIES} yaml-cpp)
 add_dependencies(${PROJECT_NAME}_offline ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
 
-add_executable(${PROJECT_NAME}_offline_tool src/ros/offline_cli.cpp src/ros/offline_main.cpp)
+add_executable(${PROJECT_NAME}_offline_tool src/ros/offline/offline_main.cpp)
 set_target_properties(${PROJECT_NAME}_offline_tool PROPERTIES OUTPUT_NAME ${PROJECT_NAME}_offline)
 target_link_libraries(${PROJECT_NAME}_offline_tool ${PROJECT_NAME}_offline ${catkin_LIBRARIES} ${Boost_LIBRARIES})
 # The same for a swarm: every vehicle's commands from one bag, every vehicle's outputs into one.
-add_executable(${PROJECT_NAME}_swarm_offline src/ros/offline_cli.cpp src/ros/swarm_offline_main.cpp)
+add_executable(${PROJECT_NAME}_swarm_offline src/ros/offline/swarm_offline_main.cpp)
 target_link_libraries(${PROJECT_NAME}_swarm_offline ${PROJECT_NAME}_offline ${catkin_LIBRARIES} ${Boost_LIBRARIES})
 
 # The README's parameter tables, written from the code's tables.
-add_executable(${PROJECT_NAME}_parameter_docs src/ros/parameter_docs_main.cpp)
+add_executable(${PROJECT_NAME}_parameter_docs src/ros/config/parameter_docs_main.cpp)
 target_link_libraries(${PROJECT_NAME}_parameter_docs ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
 
 # ---------------------------------------------------------------------------

@@ -682,7 +682,7 @@ TEST(VehicleBounds, PositionAndBodyRateExcursions)
 
 // --- bit-identity with the hand-driven core ---------------------------------------
 
-/// The node's simulation logic as src/ros/simulator_node.cpp has written it out
+/// The node's simulation logic as src/ros/nodes/simulator_node.cpp has written it out
 /// (stepLocked, updateDisturbance, collectOutputsLocked, onReset, onSetState):
 /// Simulator, ImuModel and OdometryNoiseModel driven by hand.
 struct HandDriven

@@ -23,7 +23,7 @@
 #include <tf2_msgs/TFMessage.h>
 
 #include "quadcopter_sim/RotorSpeeds.h"
-#include "quadcopter_sim/ros/bag_writer.h"
+#include "quadcopter_sim/ros/sinks/bag_writer.h"
 
 namespace quadcopter_sim
 {

@@ -6,9 +6,9 @@
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
 
-#include "quadcopter_sim/ros/controller_config.h"
-#include "quadcopter_sim/ros/controller_node.h"
-#include "quadcopter_sim/ros/conversions.h"
+#include "quadcopter_sim/ros/config/controller_config.h"
+#include "quadcopter_sim/ros/nodes/controller_node.h"
+#include "quadcopter_sim/ros/interface/conversions.h"
 #include "quadcopter_sim/rotation.h"
 
 namespace quadcopter_sim

@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "quadcopter_sim/ros/conversions.h"
+#include "quadcopter_sim/ros/interface/conversions.h"
 #include "quadcopter_sim/rotation.h"
 
 namespace quadcopter_sim

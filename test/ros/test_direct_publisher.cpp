@@ -13,7 +13,7 @@
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 
-#include "quadcopter_sim/ros/direct_publisher.h"
+#include "quadcopter_sim/ros/sinks/direct_publisher.h"
 #include "ros_test_util.h"
 
 using quadcopter_sim::ros_layer::DirectPublisher;

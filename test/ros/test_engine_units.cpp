@@ -12,12 +12,12 @@
 #include <tf2_msgs/TFMessage.h>
 #include <visualization_msgs/MarkerArray.h>
 
-#include "quadcopter_sim/ros/bag_sink.h"
-#include "quadcopter_sim/ros/engine.h"
-#include "quadcopter_sim/ros/lockstep_pacer.h"
-#include "quadcopter_sim/ros/bag_writer.h"
-#include "quadcopter_sim/ros/input_queue.h"
-#include "quadcopter_sim/ros/markers.h"
+#include "quadcopter_sim/ros/sinks/bag_sink.h"
+#include "quadcopter_sim/ros/engine/engine.h"
+#include "quadcopter_sim/ros/engine/lockstep_pacer.h"
+#include "quadcopter_sim/ros/sinks/bag_writer.h"
+#include "quadcopter_sim/ros/engine/input_queue.h"
+#include "quadcopter_sim/ros/sinks/markers.h"
 
 namespace quadcopter_sim
 {

@@ -5,7 +5,7 @@
 #include <random>
 #include <vector>
 
-#include "quadcopter_sim/ros/lateness.h"
+#include "quadcopter_sim/ros/engine/lateness.h"
 
 using quadcopter_sim::ros_layer::LatenessHistogram;
 

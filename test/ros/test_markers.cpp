@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
 
-#include "quadcopter_sim/ros/markers.h"
+#include "quadcopter_sim/ros/sinks/markers.h"
 #include "quadcopter_sim/rotation.h"
 
 namespace quadcopter_sim

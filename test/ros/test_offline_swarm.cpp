@@ -30,9 +30,9 @@
 #include "quadcopter_sim/AttitudeTarget.h"
 #include "quadcopter_sim/RotorSpeeds.h"
 #include "quadcopter_sim/controller.h"
-#include "quadcopter_sim/ros/conversions.h"
-#include "quadcopter_sim/ros/offline.h"
-#include "quadcopter_sim/ros/yaml_parameters.h"
+#include "quadcopter_sim/ros/interface/conversions.h"
+#include "quadcopter_sim/ros/offline/offline.h"
+#include "quadcopter_sim/ros/config/yaml_parameters.h"
 
 namespace quadcopter_sim
 {

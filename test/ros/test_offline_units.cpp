@@ -14,9 +14,9 @@
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 
-#include "quadcopter_sim/ros/bag_writer.h"
-#include "quadcopter_sim/ros/offline.h"
-#include "quadcopter_sim/ros/yaml_parameters.h"
+#include "quadcopter_sim/ros/sinks/bag_writer.h"
+#include "quadcopter_sim/ros/offline/offline.h"
+#include "quadcopter_sim/ros/config/yaml_parameters.h"
 
 namespace quadcopter_sim
 {

@@ -10,10 +10,10 @@
 
 #include "quadcopter_sim/controller.h"
 #include "quadcopter_sim/parameters.h"
-#include "quadcopter_sim/ros/controller_config.h"
-#include "quadcopter_sim/ros/parameter_table.h"
-#include "quadcopter_sim/ros/simulator_config.h"
-#include "quadcopter_sim/ros/yaml_parameters.h"
+#include "quadcopter_sim/ros/config/controller_config.h"
+#include "quadcopter_sim/ros/config/parameter_table.h"
+#include "quadcopter_sim/ros/config/simulator_config.h"
+#include "quadcopter_sim/ros/config/yaml_parameters.h"
 
 namespace quadcopter_sim
 {

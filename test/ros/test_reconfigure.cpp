@@ -5,10 +5,10 @@
 
 #include <gtest/gtest.h>
 
-#include "quadcopter_sim/ros/controller_config.h"
-#include "quadcopter_sim/ros/controller_reconfigure.h"
-#include "quadcopter_sim/ros/reconfigure_util.h"
-#include "quadcopter_sim/ros/simulator_reconfigure.h"
+#include "quadcopter_sim/ros/config/controller_config.h"
+#include "quadcopter_sim/ros/config/controller_reconfigure.h"
+#include "quadcopter_sim/ros/config/reconfigure_util.h"
+#include "quadcopter_sim/ros/config/simulator_reconfigure.h"
 
 namespace quadcopter_sim
 {

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "quadcopter_sim/ros/simulator_config.h"
+#include "quadcopter_sim/ros/config/simulator_config.h"
 
 namespace quadcopter_sim
 {

@@ -6,8 +6,8 @@
 
 #include <gtest/gtest.h>
 
-#include "quadcopter_sim/ros/swarm_config.h"
-#include "quadcopter_sim/ros/yaml_parameters.h"
+#include "quadcopter_sim/ros/config/swarm_config.h"
+#include "quadcopter_sim/ros/config/yaml_parameters.h"
 
 namespace quadcopter_sim
 {

@@ -8,8 +8,8 @@
 
 #include <gtest/gtest.h>
 
-#include "quadcopter_sim/ros/engine.h"
-#include "quadcopter_sim/ros/threaded_sink.h"
+#include "quadcopter_sim/ros/engine/engine.h"
+#include "quadcopter_sim/ros/sinks/threaded_sink.h"
 
 namespace quadcopter_sim
 {

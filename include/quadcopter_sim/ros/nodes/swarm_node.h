@@ -1,0 +1,128 @@
+// The swarm node: one process, one physics thread, N vehicles, on the same engine
+// as the single node (engine.h: Vehicles, the input queue, a pacer, the ROS
+// publisher sink). Each vehicle has the single node's topics and services under
+// /<name>/ (odom, imu, rotor_speeds, wind, external_wrench, command/rotor_speeds,
+// sim/reset, sim/set_state), frames <name>/<base_frame>; one /tf message per tf
+// period carries every vehicle, one MarkerArray (~markers) every airframe. A vehicle
+// flown by its in-process controller has the controller node's topics instead of
+// command/rotor_speeds: setpoint, cmd_vel, cmd_vel_stamped, attitude_target,
+// cmd_rotor_speeds, and the services controller/arm and controller/disarm. What the
+// swarm adds to the engine runs around each step (StepHook): the in-process
+// controllers and the contacts (the core's SwarmCoupling).
+//
+// Constructed from (node handle, private node handle), so the node's main() and the
+// nodelet wrap the same class. Callbacks only queue inputs.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/Twist.h>
+#include <geometry_msgs/TwistStamped.h>
+#include <geometry_msgs/Vector3Stamped.h>
+#include <geometry_msgs/WrenchStamped.h>
+#include <ros/ros.h>
+#include <std_srvs/Empty.h>
+#include <std_srvs/Trigger.h>
+
+#include "quadcopter_sim/AttitudeTarget.h"
+#include "quadcopter_sim/RotorSpeeds.h"
+#include "quadcopter_sim/SetState.h"
+#include "quadcopter_sim/ros/engine/engine.h"
+#include "quadcopter_sim/ros/sinks/own_recording.h"
+#include "quadcopter_sim/ros/engine/pacer.h"
+#include "quadcopter_sim/ros/sinks/ros_publisher_sink.h"
+#include "quadcopter_sim/ros/config/swarm_config.h"
+#include "quadcopter_sim/ros/interface/swarm_inputs.h"
+#include "quadcopter_sim/swarm.h"
+
+namespace quadcopter_sim
+{
+namespace ros_layer
+{
+/// Thrown by the constructor when the configuration is invalid; what() lists every
+/// bad key by its resolved name, with the vehicle it belongs to.
+class SwarmConfigError : public std::runtime_error
+{
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class SwarmNode : private StepHook
+{
+ public:
+  /// Reads the configuration from `private_nh` (loadSwarmConfig) and advertises each
+  /// vehicle under `nh`/<name>. Throws SwarmConfigError when it is invalid.
+  SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_nh);
+  ~SwarmNode() override;
+  SwarmNode(const SwarmNode&) = delete;
+  SwarmNode& operator=(const SwarmNode&) = delete;
+
+  void start();
+  void stop();
+
+  const SwarmConfig& config() const { return config_; }
+
+ private:
+  // StepHook, on the physics thread.
+  void beforeStep(std::vector<Vehicle>& vehicles) override;
+  void afterStep(std::vector<Vehicle>& vehicles) override;
+
+  void onCommand(std::size_t vehicle, const RotorSpeeds::ConstPtr& message);
+  void onWind(std::size_t vehicle, const geometry_msgs::Vector3Stamped::ConstPtr& message);
+  void onWrench(std::size_t vehicle, const geometry_msgs::WrenchStamped::ConstPtr& message);
+  // The in-process controller's inputs (the controller node's topics).
+  void onSetpoint(std::size_t vehicle, const geometry_msgs::PoseStamped::ConstPtr& message);
+  void onCmdVel(std::size_t vehicle, const geometry_msgs::Twist::ConstPtr& message);
+  void onCmdVelStamped(std::size_t vehicle, const geometry_msgs::TwistStamped::ConstPtr& message);
+  void onAttitudeTarget(std::size_t vehicle, const quadcopter_sim::AttitudeTarget::ConstPtr& message);
+  void onControllerRotorSpeeds(std::size_t vehicle, const RotorSpeeds::ConstPtr& message);
+  bool onArm(std::size_t vehicle, bool arm, std_srvs::Trigger::Response& response);
+  /// Queues `input` (decoded from a message of `topic`) for the physics thread, which
+  /// runs it on the coupling and logs its answer and the controller's state changes.
+  void controllerInput(std::size_t vehicle, SwarmTopic topic, ControllerInput input);
+  /// Queues a disturbance of `vehicle` for the physics thread.
+  void disturbance(std::size_t vehicle, SwarmTopic topic, DisturbanceInput input);
+  bool onVehicleReset(std::size_t vehicle);
+  /// /<name>/sim/pause and unpause: this vehicle alone (Engine::setVehiclePaused()).
+  bool onVehiclePause(std::size_t vehicle, bool paused);
+  bool onSetState(std::size_t vehicle, SetState::Request& request, SetState::Response& response);
+  bool onReset(std_srvs::Empty::Request&, std_srvs::Empty::Response&);
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
+
+  ros::NodeHandle nh_;
+  ros::NodeHandle private_nh_;
+  SwarmConfig config_;
+  const SimulatorConfig& timing_;  ///< the time keys (every vehicle has the same; the loader checks)
+  std::vector<SwarmVehicleSetup> setups_;
+  SwarmCoupling coupling_;  ///< physics thread only
+  SwarmInputDecoder decoder_;  ///< messages into inputs (the swarm offline's too)
+  std::unique_ptr<Engine> engine_;
+  std::unique_ptr<RosPublisherSink> sink_;
+  std::unique_ptr<OwnRecording> recording_;  ///< record/path: every vehicle's outputs into one bag
+  std::unique_ptr<Pacer> pacer_;
+
+  struct VehicleIo
+  {
+    ros::Subscriber command_sub, wind_sub, wrench_sub;
+    ros::Subscriber setpoint_sub, cmd_vel_sub, cmd_vel_stamped_sub, attitude_sub, rotor_speeds_sub;
+    ros::ServiceServer reset_srv, set_state_srv, pause_srv, unpause_srv, arm_srv, disarm_srv;
+  };
+  std::vector<VehicleIo> io_;
+  std::vector<bool> has_controller_;  ///< per vehicle, from the configuration
+  ros::Publisher contacts_pub_;
+  ros::ServiceServer pause_srv_, unpause_srv_, reset_srv_;
+  std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
+  ros::WallTimer diagnostics_timer_;
+  std::uint64_t published_contacts_ = 0;  ///< physics thread
+  std::uint64_t applied_disturbances_ = 0;  ///< wind and wrench messages applied (physics thread)
+};
+
+}  // namespace ros_layer
+}  // namespace quadcopter_sim

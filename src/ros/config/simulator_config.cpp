@@ -1,0 +1,351 @@
+#include "quadcopter_sim/ros/config/simulator_config.h"
+
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+#include <tuple>
+
+#include "quadcopter_sim/rotation.h"
+
+namespace quadcopter_sim
+{
+namespace ros_layer
+{
+namespace
+{
+using XmlRpc::XmlRpcValue;
+
+std::vector<double> v3(const Eigen::Vector3d& v)
+{
+  return { v.x(), v.y(), v.z() };
+}
+
+ParameterTable makeSimulatorTable()
+{
+  // The defaults are those of the structs (Parameters is Table 1 of the paper), so
+  // the core, the loader and config/default.yaml (test_parameter_table) agree.
+  const Parameters p;
+  const SimulatorConfig c;
+  const Range any = Range::finite();
+  const Range positive = Range::positive();
+  const Range non_negative = Range::nonNegative();
+  std::vector<ParameterSpec> specs = {
+    // Model (eqs. 6-11, 21).
+    realParameter("gravity", "m/s^2", p.gravity, non_negative, "g"),
+    realParameter("mass", "kg", p.mass, positive, "m"),
+    realParameter("arm_length", "m", p.arm_length, positive, "l, rotor axis to centre of mass"),
+    realParameter("thrust_coefficient", "N s^2/rad^2", p.thrust_coefficient, positive, "k, rotor thrust k w^2 (eq. 6)"),
+    realParameter("torque_coefficient", "N m s^2/rad^2", p.torque_coefficient, non_negative,
+                  "b, rotor drag torque b w^2 (eq. 6)"),
+    realParameter("rotor_inertia", "kg m^2", p.rotor_inertia, non_negative, "I_M of the I_M dw/dt yaw torque (eq. 6)"),
+    defaultFrom(realParameter("gyro_rotor_inertia", "kg m^2", p.gyro_rotor_inertia, non_negative,
+                              "I_r of the gyroscopic term (eq. 11)"),
+                "rotor_inertia"),
+    realParameter("inertia/xx", "kg m^2", p.inertia.x(), positive, "I_xx, principal moment (eq. 5)"),
+    realParameter("inertia/yy", "kg m^2", p.inertia.y(), positive, "I_yy"),
+    realParameter("inertia/zz", "kg m^2", p.inertia.z(), positive, "I_zz"),
+    realParameter("linear_drag/x", "kg/s", p.linear_drag.x(), non_negative, "A_x, air drag -A v / m (eq. 21)"),
+    realParameter("linear_drag/y", "kg/s", p.linear_drag.y(), non_negative, "A_y"),
+    realParameter("linear_drag/z", "kg/s", p.linear_drag.z(), non_negative, "A_z"),
+    realParameter("motor_time_constant", "s", p.motor_time_constant, non_negative,
+                  "first-order motor lag; 0 = ideal motors, as in the paper"),
+    realParameter("max_rotor_speed", "rad/s", p.max_rotor_speed, positive,
+                  "rotor commands are clamped to [0, max]; at least the hover speed"),
+    stringParameter("model", "newton_euler", { "newton_euler", "euler_lagrange" },
+                    "rotational dynamics: quaternion Newton-Euler (eqs. 9-11) or Euler-Lagrange (eqs. 13-20)"),
+    stringParameter("integrator", "rk4", { "rk4", "euler" }, "fixed-step integrator"),
+    booleanParameter("ground/enabled", p.ground_enabled, "a horizontal ground plane exists"),
+    realParameter("ground/height", "m", p.ground_height, any, "its z in the world frame"),
+    // Timing.
+    realParameter("physics_rate", "Hz", c.physics_rate, Range::closed(10.0, 100000.0),
+                  "physics steps per second of simulated time"),
+    realParameter("odom_rate", "Hz", c.odom_rate, positive, "odom publication rate, <= physics_rate"),
+    realParameter("imu_rate", "Hz", c.imu_rate, positive, "imu publication rate, <= physics_rate"),
+    defaultFrom(realParameter("tf_rate", "Hz", c.tf_rate, positive, "world -> body tf rate, <= physics_rate"),
+                "odom_rate"),
+    defaultFrom(
+        realParameter("rotor_speeds_rate", "Hz", c.rotor_speeds_rate, positive, "rotor_speeds rate, <= physics_rate"),
+        "odom_rate"),
+    realParameter("command_timeout", "s", c.command_timeout, non_negative,
+                  "simulated time without a valid command before the command becomes zero; 0 = never"),
+    // Frames.
+    stringParameter("world_frame", c.world_frame, {}, "tf frame of the world (ENU); not empty, no leading /"),
+    stringParameter("base_frame", c.base_frame, {}, "tf frame of the body (FLU); differs from world_frame"),
+    // Initial state.
+    vectorParameter("initial_position", "m", v3(c.initial_position), any,
+                    "[x, y, z] in the world frame; not below ground/height"),
+    vectorParameter("initial_rpy", "rad", v3(c.initial_rpy), any, "[roll, pitch, yaw], Z-Y-X (eq. 3)"),
+    vectorParameter(
+        "initial_rotor_speeds", "rad/s",
+        { c.initial_rotor_speeds[0], c.initial_rotor_speeds[1], c.initial_rotor_speeds[2], c.initial_rotor_speeds[3] },
+        non_negative, "rotor speeds and command at start, <= max_rotor_speed"),
+    // Time (docs/time.md).
+    booleanParameter("publish_clock", c.publish_clock, "the node is the time source and publishes /clock"),
+    realParameter("clock_rate", "Hz", c.clock_rate, positive, "/clock messages per simulated second, <= physics_rate"),
+    realParameter("real_time_factor", "", c.real_time_factor, non_negative,
+                  "simulated seconds per wall second; 0 = as fast as possible without losing messages"),
+    realParameter("lossless_real_time_factor", "", c.lossless_real_time_factor, positive,
+                  "the factor that real_time_factor 0 runs at (docs/benchmarks.md)"),
+    booleanParameter("start_paused", c.start_paused, "start paused"),
+    booleanParameter("lockstep", c.lockstep, "advance one lockstep_period per command"),
+    realParameter("lockstep_period", "s", c.lockstep_period, positive,
+                  "simulated time per command in lockstep; a whole number of physics steps"),
+    integerParameter("output_queue_size", "messages", c.output_queue_size, Range::closed(1.0, 1e6),
+                     "publisher queue length"),
+    // Sensors and disturbances (docs/noise.md).
+    integerParameter("seed", "", static_cast<double>(c.seed), Range::closed(0.0, 9007199254740992.0),
+                     "seeds every random generator; same seed, same samples"),
+  };
+  const ImuNoiseParameters imu;
+  for (const char* sensor : { "gyroscope", "accelerometer" })
+  {
+    const bool gyro = std::string(sensor) == "gyroscope";
+    const InertialSensorNoise& n = gyro ? imu.gyroscope : imu.accelerometer;
+    const std::string base = std::string("imu/") + sensor + "/";
+    specs.push_back(vectorParameter(base + "noise_density", gyro ? "rad/s/sqrt(Hz)" : "m/s^2/sqrt(Hz)",
+                                    v3(n.noise_density), non_negative, "white noise density per axis"));
+    specs.push_back(vectorParameter(base + "bias_random_walk", gyro ? "rad/s^2/sqrt(Hz)" : "m/s^3/sqrt(Hz)",
+                                    v3(n.bias_random_walk), non_negative, "bias random walk per axis"));
+    specs.push_back(vectorParameter(base + "turn_on_bias", gyro ? "rad/s" : "m/s^2", v3(n.turn_on_bias), any,
+                                    "fixed turn-on bias per axis"));
+    specs.push_back(vectorParameter(base + "turn_on_bias_stddev", gyro ? "rad/s" : "m/s^2", v3(n.turn_on_bias_stddev),
+                                    non_negative, "random turn-on bias per axis, drawn at start and reset"));
+    specs.push_back(
+        vectorParameter(base + "scale_factor_error", "1", v3(n.scale_factor_error), any, "reads (1 + s) truth"));
+  }
+  const OdometryNoiseParameters odometry;
+  const std::vector<ParameterSpec> more = {
+    vectorParameter("imu/orientation_noise", "rad", v3(imu.orientation_noise), non_negative,
+                    "orientation error about world x, y, z, std dev"),
+    booleanParameter("odometry_sensor/enabled", c.odometry_sensor_enabled, "publish odometry_sensor/odom"),
+    realParameter("odometry_sensor/rate", "Hz", c.odometry_sensor_rate, positive, "<= physics_rate"),
+    vectorParameter("odometry_sensor/position_noise", "m", v3(odometry.position_noise), non_negative,
+                    "world frame, std dev"),
+    vectorParameter("odometry_sensor/attitude_noise", "rad", v3(odometry.attitude_noise), non_negative,
+                    "about world x, y, z, std dev"),
+    vectorParameter("odometry_sensor/linear_velocity_noise", "m/s", v3(odometry.linear_velocity_noise), non_negative,
+                    "body frame, std dev"),
+    vectorParameter("odometry_sensor/angular_velocity_noise", "rad/s", v3(odometry.angular_velocity_noise),
+                    non_negative, "body frame, std dev"),
+    vectorParameter("wind", "m/s", v3(c.wind), any, "constant wind in the world frame (eq. 21); also topic wind"),
+    realParameter("wrench_duration", "s", c.wrench_duration, non_negative,
+                  "how long an external_wrench acts; 0 = until the next one"),
+    booleanParameter("markers/enabled", c.markers_enabled, "publish the airframe on markers (rviz)"),
+    realParameter("markers/rate", "Hz", c.markers_rate, positive, "<= physics_rate"),
+    // Plausibility (inputs beyond these are rejected; generous defaults).
+    realParameter("limits/max_position", "m", c.limits.max_position, positive, "largest position norm"),
+    realParameter("limits/max_velocity", "m/s", c.limits.max_velocity, positive, "largest speed"),
+    realParameter("limits/max_body_rate", "rad/s", c.limits.max_body_rate, positive, "largest body rate norm"),
+    realParameter("limits/max_wind", "m/s", c.limits.max_wind, positive, "largest wind speed"),
+    realParameter("limits/max_external_force", "N", c.limits.max_external_force, positive,
+                  "largest external force norm"),
+    realParameter("limits/max_external_torque", "N m", c.limits.max_external_torque, positive,
+                  "largest external torque norm"),
+  };
+  specs.insert(specs.end(), more.begin(), more.end());
+  // diagnostic_period is read by diagnostic_updater in the same namespace, record/* by the
+  // node (its own recording, README); the others
+  // are written there by the dynamic_reconfigure server (cfg/SimulatorReconfigure.cfg).
+  return ParameterTable(std::move(specs), { "diagnostic_period", "record", "paused", "wind_x", "wind_y", "wind_z",
+                                            "noise_enabled", "markers_enabled" });
+}
+
+}  // namespace
+
+const ParameterTable& simulatorParameterTable()
+{
+  static const ParameterTable table = makeSimulatorTable();
+  return table;
+}
+
+std::vector<ConfigProblem> loadSimulatorConfig(const XmlRpc::XmlRpcValue& tree, const std::string& ns,
+                                               SimulatorConfig* config)
+{
+  std::vector<ConfigProblem> problems;
+  ParameterReader read(simulatorParameterTable(), tree, ns, &problems);
+  SimulatorConfig c;
+  Parameters& p = c.params;
+
+  read.read("gravity", &p.gravity);
+  read.read("mass", &p.mass);
+  read.read("arm_length", &p.arm_length);
+  read.read("thrust_coefficient", &p.thrust_coefficient);
+  read.read("torque_coefficient", &p.torque_coefficient);
+  read.read("rotor_inertia", &p.rotor_inertia);
+  p.gyro_rotor_inertia = p.rotor_inertia;  // I_r defaults to I_M
+  read.read("gyro_rotor_inertia", &p.gyro_rotor_inertia);
+  read.read("inertia/xx", &p.inertia.x());
+  read.read("inertia/yy", &p.inertia.y());
+  read.read("inertia/zz", &p.inertia.z());
+  read.read("linear_drag/x", &p.linear_drag.x());
+  read.read("linear_drag/y", &p.linear_drag.y());
+  read.read("linear_drag/z", &p.linear_drag.z());
+  read.read("motor_time_constant", &p.motor_time_constant);
+  read.read("max_rotor_speed", &p.max_rotor_speed);
+  read.read("ground/enabled", &p.ground_enabled);
+  read.read("ground/height", &p.ground_height);
+
+  // The core's own checks (e.g. the hover speed, the inertia's triangle inequality).
+  // Its fields are named as the keys; a key already reported is not reported twice.
+  for (const ParameterProblem& problem : p.validate())
+    read.problem(problem.field, problem.reason);
+
+  // Rates: outputs not above the physics rate (a bad physics rate is one problem,
+  // not one more for every rate compared with it).
+  const bool have_physics = read.read("physics_rate", &c.physics_rate);
+  auto output_rate = [&](const char* key, double* rate)
+  {
+    // A rate that defaults to odom_rate is checked with odom_rate, not again.
+    const bool derived = !simulatorParameterTable().find(key)->default_from.empty() && !read.present(key);
+    if (read.read(key, rate) && !derived && have_physics && *rate > c.physics_rate)
+      read.problem(key, "must not exceed physics_rate = " + formatNumber(c.physics_rate) + " Hz (got " +
+                            formatNumber(*rate) + ")");
+  };
+  output_rate("odom_rate", &c.odom_rate);
+  output_rate("imu_rate", &c.imu_rate);
+  c.tf_rate = c.odom_rate;
+  output_rate("tf_rate", &c.tf_rate);
+  c.rotor_speeds_rate = c.odom_rate;
+  output_rate("rotor_speeds_rate", &c.rotor_speeds_rate);
+  c.options.time_step = 1.0 / c.physics_rate;
+
+  // Frames: tf2 frame ids, non-empty, without a leading slash, distinct.
+  const bool have_world = read.read("world_frame", &c.world_frame);
+  const bool have_base = read.read("base_frame", &c.base_frame);
+  for (const auto& frame : { std::make_tuple("world_frame", &c.world_frame, have_world),
+                             std::make_tuple("base_frame", &c.base_frame, have_base) })
+  {
+    const std::string& name = *std::get<1>(frame);
+    if (!std::get<2>(frame))
+      continue;
+    if (name.empty())
+      read.problem(std::get<0>(frame), "must not be empty");
+    else if (name[0] == '/')
+      read.problem(std::get<0>(frame), "must not start with '/' (tf2 frame ids have none; got \"" + name + "\")");
+    else if (name.find_first_of(" \t\n") != std::string::npos)
+      read.problem(std::get<0>(frame), "must not contain white space (got \"" + name + "\")");
+  }
+  if (have_world && have_base && !c.world_frame.empty() && c.world_frame == c.base_frame)
+    read.problem("base_frame", "must differ from world_frame (both are \"" + c.world_frame + "\")");
+
+  // Initial state.
+  const bool have_position = read.read("initial_position", &c.initial_position);
+  read.read("initial_rpy", &c.initial_rpy);
+  if (read.read("initial_rotor_speeds", &c.initial_rotor_speeds) && std::isfinite(p.max_rotor_speed) &&
+      (c.initial_rotor_speeds.array() > p.max_rotor_speed).any())
+    read.problem("initial_rotor_speeds",
+                 "must not exceed max_rotor_speed = " + formatNumber(p.max_rotor_speed) + " rad/s");
+  if (have_position && p.ground_enabled && std::isfinite(p.ground_height) && c.initial_position.z() < p.ground_height)
+  {
+    read.problem("initial_position", "z = " + formatNumber(c.initial_position.z()) + " m is below ground/height = " +
+                                         formatNumber(p.ground_height) + " m (disable ground/enabled or start higher)");
+  }
+
+  read.read("command_timeout", &c.command_timeout);
+
+  std::string name;
+  if (read.read("model", &name))
+    parseDynamicsModel(name, &c.options.model);
+  if (read.read("integrator", &name))
+    parseIntegratorType(name, &c.options.integrator);
+
+  // Time.
+  read.read("publish_clock", &c.publish_clock);
+  if (read.read("clock_rate", &c.clock_rate) && have_physics && c.clock_rate > c.physics_rate)
+    read.problem("clock_rate", "must not exceed physics_rate = " + formatNumber(c.physics_rate) + " Hz (got " +
+                                   formatNumber(c.clock_rate) + ")");
+  read.read("real_time_factor", &c.real_time_factor);
+  read.read("lossless_real_time_factor", &c.lossless_real_time_factor);
+  read.read("start_paused", &c.start_paused);
+  read.read("lockstep", &c.lockstep);
+  if (read.read("lockstep_period", &c.lockstep_period) && have_physics)
+  {
+    const double steps = c.lockstep_period * c.physics_rate;
+    if (std::abs(steps - std::round(steps)) > 1e-6 * std::max(1.0, steps) || std::round(steps) < 1.0)
+      read.problem("lockstep_period",
+                   "must be a whole number of physics steps (1 / physics_rate = " + formatNumber(1.0 / c.physics_rate) +
+                       " s; got " + formatNumber(c.lockstep_period) + " s)");
+    else
+      c.lockstep_steps = static_cast<int>(std::lround(steps));
+  }
+  read.read("output_queue_size", &c.output_queue_size);
+
+  // Sensors and disturbances.
+  read.read("seed", &c.seed);
+  for (const char* sensor : { "gyroscope", "accelerometer" })
+  {
+    InertialSensorNoise& n = std::string(sensor) == "gyroscope" ? c.imu_noise.gyroscope : c.imu_noise.accelerometer;
+    const std::string base = std::string("imu/") + sensor + "/";
+    read.read(base + "noise_density", &n.noise_density);
+    read.read(base + "bias_random_walk", &n.bias_random_walk);
+    read.read(base + "turn_on_bias", &n.turn_on_bias);
+    read.read(base + "turn_on_bias_stddev", &n.turn_on_bias_stddev);
+    read.read(base + "scale_factor_error", &n.scale_factor_error);
+  }
+  read.read("imu/orientation_noise", &c.imu_noise.orientation_noise);
+  for (const ParameterProblem& problem : c.imu_noise.validate())
+    read.problem(problem.field, problem.reason);
+  read.read("odometry_sensor/enabled", &c.odometry_sensor_enabled);
+  if (read.read("odometry_sensor/rate", &c.odometry_sensor_rate) && have_physics &&
+      c.odometry_sensor_rate > c.physics_rate)
+    read.problem("odometry_sensor/rate", "must not exceed physics_rate = " + formatNumber(c.physics_rate) + " Hz");
+  read.read("odometry_sensor/position_noise", &c.odometry_noise.position_noise);
+  read.read("odometry_sensor/attitude_noise", &c.odometry_noise.attitude_noise);
+  read.read("odometry_sensor/linear_velocity_noise", &c.odometry_noise.linear_velocity_noise);
+  read.read("odometry_sensor/angular_velocity_noise", &c.odometry_noise.angular_velocity_noise);
+  for (const ParameterProblem& problem : c.odometry_noise.validate())
+    read.problem(problem.field, problem.reason);
+  read.read("wind", &c.wind);
+  read.read("wrench_duration", &c.wrench_duration);
+
+  read.read("markers/enabled", &c.markers_enabled);
+  if (read.read("markers/rate", &c.markers_rate) && have_physics && c.markers_rate > c.physics_rate)
+    read.problem("markers/rate", "must not exceed physics_rate = " + formatNumber(c.physics_rate) + " Hz (got " +
+                                     formatNumber(c.markers_rate) + ")");
+
+  read.read("limits/max_position", &c.limits.max_position);
+  read.read("limits/max_velocity", &c.limits.max_velocity);
+  read.read("limits/max_body_rate", &c.limits.max_body_rate);
+  read.read("limits/max_wind", &c.limits.max_wind);
+  read.read("limits/max_external_force", &c.limits.max_external_force);
+  read.read("limits/max_external_torque", &c.limits.max_external_torque);
+  if (c.wind.norm() > c.limits.max_wind)
+    read.problem("wind", "|wind| = " + formatNumber(c.wind.norm()) +
+                             " m/s exceeds limits/max_wind = " + formatNumber(c.limits.max_wind) + " m/s");
+  if (c.initial_position.norm() > c.limits.max_position)
+    read.problem("initial_position", "|initial_position| = " + formatNumber(c.initial_position.norm()) +
+                                         " m exceeds limits/max_position = " + formatNumber(c.limits.max_position) +
+                                         " m");
+
+  c.defaulted = read.defaulted();
+  if (problems.empty())
+    *config = c;
+  return problems;
+}
+
+State initialState(const SimulatorConfig& config)
+{
+  State state;
+  state.position = config.initial_position;
+  state.orientation = quaternionFromEuler(config.initial_rpy);
+  state.rotor_speeds = config.initial_rotor_speeds;
+  return state;
+}
+
+std::vector<std::string> unknownKeys(const XmlRpc::XmlRpcValue& tree, const std::string& ns)
+{
+  return simulatorParameterTable().unknownKeys(tree, ns);
+}
+
+std::string describeSimulatorConfig(const SimulatorConfig& config)
+{
+  std::ostringstream out;
+  out.precision(4);
+  out << "parameters: " << describeDefaulted(config.defaulted, simulatorParameterTable().specs().size())
+      << "; m = " << config.params.mass << " kg, hover rotor speed sqrt(m g / (4 k)) = " << std::fixed
+      << std::setprecision(1) << config.params.hoverRotorSpeed() << " rad/s";
+  return out.str();
+}
+
+}  // namespace ros_layer
+}  // namespace quadcopter_sim

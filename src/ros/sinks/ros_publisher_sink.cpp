@@ -1,0 +1,164 @@
+#include "quadcopter_sim/ros/sinks/ros_publisher_sink.h"
+
+#include <utility>
+
+#include <boost/make_shared.hpp>
+#include <nav_msgs/Odometry.h>
+#include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/Imu.h>
+#include <tf2_msgs/TFMessage.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include "quadcopter_sim/RotorSpeeds.h"
+#include "quadcopter_sim/ros/interface/conversions.h"
+#include "quadcopter_sim/ros/sinks/markers.h"
+
+namespace quadcopter_sim
+{
+namespace ros_layer
+{
+RosPublisherSink::RosPublisherSink(const std::vector<ros::NodeHandle>& vehicle_handles, const ros::NodeHandle& shared,
+                                   std::vector<VehicleDescription> vehicles, const PublisherSinkOptions& options)
+  : vehicles_(std::move(vehicles))
+{
+  const int queue = options.queue_size;
+  publishers_.reserve(vehicle_handles.size());
+  for (ros::NodeHandle nh : vehicle_handles)
+  {
+    Publishers p;
+    p.odom = DirectPublisher(nh.advertise<nav_msgs::Odometry>("odom", queue, true));
+    p.imu = DirectPublisher(nh.advertise<sensor_msgs::Imu>("imu", queue, true));
+    p.rotor_speeds = DirectPublisher(nh.advertise<RotorSpeeds>("rotor_speeds", queue, true));
+    if (options.odometry_sensor)
+      p.odometry_sensor = DirectPublisher(nh.advertise<nav_msgs::Odometry>("odometry_sensor/odom", queue, true));
+    publishers_.push_back(std::move(p));
+  }
+  ros::NodeHandle nh(shared);
+  // What tf2_ros::TransformBroadcaster advertises, with the outputs' queue length.
+  tf_ = DirectPublisher(nh.advertise<tf2_msgs::TFMessage>("/tf", queue));
+  if (options.markers)
+    markers_ = nh.advertise<visualization_msgs::MarkerArray>(options.markers_topic, 1);
+  if (options.clock)
+    clock_ = DirectPublisher(nh.advertise<rosgraph_msgs::Clock>("/clock", queue));
+  if (options.publisher_thread)
+    thread_ = std::make_unique<ThreadedSink>(&direct_);
+}
+
+LatenessHistogram RosPublisherSink::lateness() const
+{
+  std::lock_guard<std::mutex> lock(lateness_mutex_);
+  return lateness_;
+}
+
+void RosPublisherSink::write(const StepOutput& out)
+{
+  if (thread_)
+    thread_->write(out);
+  else
+    publish(out);
+}
+
+void RosPublisherSink::finish()
+{
+  if (thread_)
+    thread_->drain();
+}
+
+void RosPublisherSink::publish(const StepOutput& out)
+{
+  // Lateness of each publication against its deadline (wall-clock pacing only).
+  constexpr std::size_t kMarks = 64;
+  double marks[kMarks];
+  std::size_t marked = 0;
+  const auto mark = [&]
+  {
+    if (out.has_deadline && marked < kMarks)
+      marks[marked++] = std::chrono::duration<double>(std::chrono::steady_clock::now() - out.deadline).count();
+  };
+  const auto flushMarks = [&]
+  {
+    if (marked == 0)
+      return;
+    std::lock_guard<std::mutex> lock(lateness_mutex_);
+    for (std::size_t i = 0; i < marked; ++i)
+      lateness_.add(marks[i]);
+    marked = 0;
+  };
+  const std::size_t n = std::min(out.vehicles.size(), publishers_.size());
+  // Published as shared pointers: subscribers in the same process (nodelets) get the
+  // message itself, without serialisation.
+  boost::shared_ptr<visualization_msgs::MarkerArray> markers;
+  boost::shared_ptr<tf2_msgs::TFMessage> tf;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const VehicleOutput& v = out.vehicles[i];
+    const VehicleDescription& d = vehicles_[i];
+    const Publishers& p = publishers_[i];
+    if (v.due.odom)
+    {
+      mark();
+      p.odom.publish(boost::make_shared<nav_msgs::Odometry>(toOdometry(v.sample.state, out.stamp, d.world_frame, d.base_frame)));
+    }
+    if (v.due.imu)
+    {
+      mark();
+      p.imu.publish(boost::make_shared<sensor_msgs::Imu>(toImu(v.sample.imu, *v.imu_model, out.stamp, d.base_frame)));
+    }
+    if (v.due.odometry_sensor && p.odometry_sensor)
+    {
+      mark();
+      p.odometry_sensor.publish(boost::make_shared<nav_msgs::Odometry>(
+          toOdometry(v.sample.odometry_sensor, *v.odometry_model, out.stamp, d.world_frame, d.base_frame)));
+    }
+    if (v.due.markers && markers_)
+    {
+      visualization_msgs::MarkerArray airframe = airframeMarkers(v.sample.state, d.params, d.world_frame, out.stamp, d.marker_ns);
+      if (!markers)
+        markers = boost::make_shared<visualization_msgs::MarkerArray>(std::move(airframe));
+      else
+        for (auto& marker : airframe.markers)
+          markers->markers.push_back(std::move(marker));
+    }
+    if (v.due.tf)
+    {
+      if (!tf)
+      {
+        tf = boost::make_shared<tf2_msgs::TFMessage>();
+        tf->transforms.reserve(n);
+      }
+      tf->transforms.push_back(toTransform(v.sample.state, out.stamp, d.world_frame, d.base_frame));
+    }
+    if (marked + 8 > kMarks)
+      flushMarks();
+  }
+  if (markers)
+    markers_.publish(markers);
+  if (tf)
+  {
+    mark();
+    tf_.publish(tf);
+  }
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const VehicleOutput& v = out.vehicles[i];
+    if (v.due.rotor_speeds)
+    {
+      mark();
+      publishers_[i].rotor_speeds.publish(
+          boost::make_shared<RotorSpeeds>(toRotorSpeeds(v.sample.state.rotor_speeds, out.stamp, vehicles_[i].base_frame)));
+    }
+    if (marked + 2 > kMarks)
+      flushMarks();
+  }
+  if (out.clock && clock_)
+  {
+    mark();
+    auto clock = boost::make_shared<rosgraph_msgs::Clock>();
+    clock->clock = out.stamp;
+    clock_.publish(clock);
+  }
+  flushMarks();
+}
+
+}  // namespace ros_layer
+}  // namespace quadcopter_sim
