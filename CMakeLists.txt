@@ -138,10 +138,10 @@ add_library(${PROJECT_NAME}_ros
   src/ros/engine/wall_clock_pacer.cpp
   # interface/: the rules every front end shares: message decoding, services, diagnostics
   src/ros/interface/conversions.cpp
+  src/ros/interface/engine_diagnostics.cpp
   src/ros/interface/named_log.cpp
-  src/ros/interface/simulator_diagnostics.cpp
-  src/ros/interface/simulator_services.cpp
   src/ros/interface/swarm_inputs.cpp
+  src/ros/interface/vehicle_services.cpp
   # nodes/: the front ends: simulator, swarm and controller nodes
   src/ros/nodes/controller_node.cpp
   src/ros/nodes/simulator_node.cpp
@@ -273,6 +273,7 @@ if(CATKIN_ENABLE_TESTING)
     test/ros/test_markers.cpp
     test/ros/test_parameter_table.cpp
     test/ros/test_reconfigure.cpp
+    test/ros/test_services_units.cpp
     test/ros/test_simulator_config.cpp
     test/ros/test_offline_swarm.cpp
     test/ros/test_offline_units.cpp

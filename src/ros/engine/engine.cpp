@@ -440,17 +440,18 @@ void Engine::finishSinks()
     sink->finish();
 }
 
-void Engine::setPaused(bool paused)
+void Engine::setPaused(bool paused, double timeout)
 {
   call<bool>(
       [paused](Engine& engine)
       {
         engine.pauseNow(paused);
         return true;
-      });
+      },
+      timeout);
 }
 
-void Engine::setVehiclePaused(std::size_t vehicle, bool paused)
+void Engine::setVehiclePaused(std::size_t vehicle, bool paused, double timeout)
 {
   call<bool>(
       [vehicle, paused](Engine& engine)
@@ -458,7 +459,7 @@ void Engine::setVehiclePaused(std::size_t vehicle, bool paused)
         engine.pauseVehicleNow(vehicle, paused);
         return true;
       },
-      5.0, vehicle);
+      timeout, vehicle);
 }
 
 InputResult Engine::setRealTimeFactor(double factor)

@@ -8,8 +8,8 @@
 #include "quadcopter_sim/ros/interface/conversions.h"
 #include "quadcopter_sim/ros/engine/pacer_factory.h"
 #include "quadcopter_sim/ros/sinks/ros_publisher_sink.h"
-#include "quadcopter_sim/ros/interface/simulator_diagnostics.h"
-#include "quadcopter_sim/ros/interface/simulator_services.h"
+#include "quadcopter_sim/ros/interface/engine_diagnostics.h"
+#include "quadcopter_sim/ros/interface/vehicle_services.h"
 
 namespace quadcopter_sim
 {
@@ -101,9 +101,17 @@ SimulatorNode::SimulatorNode(const ros::NodeHandle& nh, const ros::NodeHandle& p
   wrench_sub_ = nh_.subscribe("external_wrench", 10, &SimulatorNode::onWrench, this);
   command_sub_ =
       nh_.subscribe("command/rotor_speeds", 100, &SimulatorNode::onCommand, this, ros::TransportHints().tcpNoDelay());
-  services_ = std::make_unique<SimulatorServices>(private_nh_, engine_.get(), 0);
-  diagnostics_ = std::make_unique<SimulatorDiagnostics>(nh_, private_nh_, engine_.get(), 0, publisher_.get(),
-                                                        pacing == Pacing::kWallClock, diagnostic_period);
+  // ~pause and ~unpause hold the whole engine; ~reset and ~set_state its one vehicle.
+  services_ = std::make_unique<VehicleServices>(engine_.get());
+  services_->advertise(private_nh_, 0, VehicleServices::PauseScope::kEngine);
+  EngineDiagnostics::Options diagnostics;
+  diagnostics.period = diagnostic_period;
+  diagnostics.publisher = publisher_.get();
+  diagnostics.wall_clock = pacing == Pacing::kWallClock;
+  diagnostics_ = std::make_unique<EngineDiagnostics>(
+      nh_, private_nh_, engine_.get(), diagnostics,
+      [](EngineReport& report, diagnostic_updater::DiagnosticStatusWrapper& status)
+      { report.reportVehicle(status, 0); });
 
   // Run-time knobs (dynamic_reconfigure), through the engine's thread-safe setters.
   SimulatorKnobs knobs;

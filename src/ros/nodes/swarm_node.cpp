@@ -114,11 +114,13 @@ SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_n
   if (timing_.start_paused)
     engine_->post([](Engine& e) { e.pauseNow(true); }, false);
 
+  // A vehicle's reset also resets its in-process controller and its contacts.
+  services_ = std::make_unique<VehicleServices>(engine_.get(),
+                                                [this](Engine&, std::size_t vehicle) { coupling_.onReset(vehicle); });
   io_.resize(config_.vehicles.size());
   for (std::size_t i = 0; i < config_.vehicles.size(); ++i)
   {
     ros::NodeHandle& vnh = handles[i];
-    ros::NodeHandle sim_nh(vnh, "sim");
     VehicleIo& io = io_[i];
     // A vehicle flown by its in-process controller takes the controller node's
     // inputs (every command level) and its arming services; the others rotor commands.
@@ -158,38 +160,21 @@ SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_n
     io.wrench_sub = vnh.subscribe<geometry_msgs::WrenchStamped>(
         topicName(SwarmTopic::kExternalWrench), 10,
         [this, i](const geometry_msgs::WrenchStamped::ConstPtr& m) { onWrench(i, m); });
-    io.reset_srv = sim_nh.advertiseService<std_srvs::Empty::Request, std_srvs::Empty::Response>(
-        "reset", [this, i](std_srvs::Empty::Request&, std_srvs::Empty::Response&) { return onVehicleReset(i); });
-    io.set_state_srv = sim_nh.advertiseService<SetState::Request, SetState::Response>(
-        "set_state", [this, i](SetState::Request& q, SetState::Response& r) { return onSetState(i, q, r); });
-    // This vehicle alone: its own time stands still, the swarm's clock runs on.
-    io.pause_srv = sim_nh.advertiseService<std_srvs::Empty::Request, std_srvs::Empty::Response>(
-        "pause", [this, i](std_srvs::Empty::Request&, std_srvs::Empty::Response&) { return onVehiclePause(i, true); });
-    io.unpause_srv = sim_nh.advertiseService<std_srvs::Empty::Request, std_srvs::Empty::Response>(
-        "unpause",
-        [this, i](std_srvs::Empty::Request&, std_srvs::Empty::Response&) { return onVehiclePause(i, false); });
+    // Pause: this vehicle alone; its own time stands still, the swarm's clock runs on.
+    services_->advertise(ros::NodeHandle(vnh, "sim"), i, VehicleServices::PauseScope::kVehicle);
   }
   contacts_pub_ = private_nh_.advertise<std_msgs::UInt64>("contacts", 1, true);
   contacts_pub_.publish(boost::make_shared<std_msgs::UInt64>());
-  pause_srv_ = private_nh_.advertiseService<std_srvs::Empty::Request, std_srvs::Empty::Response>(
-      "pause", [this](std_srvs::Empty::Request&, std_srvs::Empty::Response&)
-      {
-        engine_->setPaused(true);
-        return true;
-      });
-  unpause_srv_ = private_nh_.advertiseService<std_srvs::Empty::Request, std_srvs::Empty::Response>(
-      "unpause", [this](std_srvs::Empty::Request&, std_srvs::Empty::Response&)
-      {
-        engine_->setPaused(false);
-        return true;
-      });
-  reset_srv_ = private_nh_.advertiseService("reset", &SwarmNode::onReset, this);
+  services_->advertiseEngine(private_nh_, NamedLog("swarm"));
 
-  diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh_, private_nh_);
-  diagnostics_->setHardwareID("quadcopter_sim_swarm");
-  diagnostics_->add("swarm", this, &SwarmNode::diagnose);
-  diagnostics_timer_ =
-      nh_.createWallTimer(ros::WallDuration(0.5), [this](const ros::WallTimerEvent&) { diagnostics_->force_update(); });
+  EngineDiagnostics::Options diagnostics;
+  diagnostics.hardware_id = "quadcopter_sim_swarm";
+  diagnostics.task = "swarm";
+  diagnostics.publisher = sink_.get();
+  diagnostics.wall_clock = dynamic_cast<WallClockPacer*>(pacer_.get()) != nullptr;
+  diagnostics_ = std::make_unique<EngineDiagnostics>(
+      nh_, private_nh_, engine_.get(), diagnostics,
+      [this](EngineReport& report, diagnostic_updater::DiagnosticStatusWrapper& status) { diagnose(report, status); });
 
   std::size_t controlled = 0;
   for (const SwarmVehicleConfig& v : config_.vehicles)
@@ -331,87 +316,14 @@ bool SwarmNode::onArm(std::size_t vehicle, bool arm, std_srvs::Trigger::Response
   return true;
 }
 
-bool SwarmNode::onVehicleReset(std::size_t vehicle)
-{
-  engine_->call<bool>(
-      [this, vehicle](Engine& engine)
-      {
-        engine.vehicle(vehicle).reset();
-        coupling_.onReset(vehicle);
-        if (engine.pacer())
-          engine.pacer()->onReset(engine, vehicle);
-        engine.log(vehicle).info("reset to the initial state at simulated time %.6f s", engine.time());
-        return true;
-      },
-      5.0, vehicle);
-  return true;
-}
-
-bool SwarmNode::onVehiclePause(std::size_t vehicle, bool paused)
-{
-  try
-  {
-    engine_->setVehiclePaused(vehicle, paused);
-  }
-  catch (const EngineTimeout& e)
-  {
-    engine_->log(vehicle).error("%s: %s", paused ? "pause" : "unpause", e.what());
-    return false;
-  }
-  return true;
-}
-
-bool SwarmNode::onReset(std_srvs::Empty::Request&, std_srvs::Empty::Response&)
-{
-  engine_->call<bool>(
-      [this](Engine& engine)
-      {
-        for (std::size_t i = 0; i < engine.size(); ++i)
-        {
-          engine.vehicle(i).reset();
-          coupling_.onReset(i);
-          if (engine.pacer())
-            engine.pacer()->onReset(engine, i);
-        }
-        return true;
-      });
-  ROS_INFO_NAMED("swarm", "quadcopter_sim swarm: every vehicle reset to its initial state");
-  return true;
-}
-
-bool SwarmNode::onSetState(std::size_t vehicle, SetState::Request& request, SetState::Response& response)
-{
-  StateRequest state;
-  const auto& p = request.pose.position;
-  const auto& o = request.pose.orientation;
-  state.position = Eigen::Vector3d(p.x, p.y, p.z);
-  state.orientation = Eigen::Quaterniond(o.w, o.x, o.y, o.z);
-  state.body_velocity = Eigen::Vector3d(request.twist.linear.x, request.twist.linear.y, request.twist.linear.z);
-  state.body_rates = Eigen::Vector3d(request.twist.angular.x, request.twist.angular.y, request.twist.angular.z);
-  state.rotor_speeds = Eigen::Vector4d(request.rotor_speeds[0], request.rotor_speeds[1], request.rotor_speeds[2],
-                                       request.rotor_speeds[3]);
-  const InputResult result = engine_->call<InputResult>(
-      [vehicle, state](Engine& engine) { return engine.vehicle(vehicle).setState(state); }, 5.0, vehicle);
-  response.success = result.applied();
-  response.message = result.applied() ? "state set" : result.reason;
-  if (!result.applied())
-    engine_->log(vehicle).warn("set_state %s", result.reason.c_str());
-  return true;
-}
-
-void SwarmNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status)
+void SwarmNode::diagnose(EngineReport& report, diagnostic_updater::DiagnosticStatusWrapper& status)
 {
   struct Snapshot
   {
-    double time = 0.0;
-    std::uint64_t steps = 0, contacts = 0, crashes = 0, pushes = 0, touching = 0, crashed = 0;
-    std::uint64_t rejected_commands = 0, numerical_failures = 0, schedule_resets = 0, rejected_disturbances = 0,
-                  applied_disturbances = 0;
+    EngineStatus engine;
+    FleetStatus fleet;
+    std::uint64_t contacts = 0, crashes = 0, pushes = 0, touching = 0, crashed = 0, applied_disturbances = 0;
     SwarmControllerCounters controllers;
-    bool paused = false;
-    std::string excursion;
-    std::string paused_vehicles;  ///< the names of the paused vehicles, comma-separated
-    std::uint64_t paused_count = 0;
   };
   Snapshot s;
   try
@@ -420,65 +332,35 @@ void SwarmNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status)
         [this](Engine& engine)
         {
           Snapshot r;
-          r.time = engine.time();
-          r.steps = engine.steps();
-          r.paused = engine.paused();
-          r.schedule_resets = engine.counters().schedule_resets;
+          r.engine = engineStatus(engine);
+          for (std::size_t i = 0; i < engine.size(); ++i)
+          {
+            r.fleet.add(vehicleStatus(engine.vehicle(i)), coupling_.name(i));
+            r.crashed += coupling_.crashed(i) ? 1 : 0;
+          }
           r.applied_disturbances = applied_disturbances_;
           r.contacts = coupling_.contactCount();
           r.crashes = coupling_.crashCount();
           r.pushes = coupling_.pushCount();
           r.touching = coupling_.contacts().size();
           r.controllers = coupling_.controllerCounters();
-          for (std::size_t i = 0; i < engine.size(); ++i)
-          {
-            const VehicleCounters c = engine.vehicle(i).counters();
-            r.rejected_commands += c.rejected_commands;
-            r.rejected_disturbances += c.rejected_disturbances;
-            r.numerical_failures += c.numerical_failures;
-            r.crashed += coupling_.crashed(i) ? 1 : 0;
-            if (engine.vehicle(i).paused())
-            {
-              ++r.paused_count;
-              if (r.paused_vehicles.size() < 200)  // a readable line; the count says how many
-                r.paused_vehicles += (r.paused_vehicles.empty() ? "" : ", ") + coupling_.name(i);
-            }
-            if (r.excursion.empty() && !engine.vehicle(i).boundExcursion().empty())
-              r.excursion = coupling_.name(i) + ": " + engine.vehicle(i).boundExcursion();
-          }
           return r;
         },
-        1.0);
+        EngineReport::kSnapshotTimeout);
   }
-  catch (const EngineTimeout&)
+  catch (const EngineTimeout& e)
   {
-    status.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "the simulation does not answer");
+    summarizeNoAnswer(status, e);
     return;
   }
-  if (s.numerical_failures > 0)
-    status.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "a physics step was not finite; last finite state kept");
-  else if (!s.excursion.empty())
-    status.summary(diagnostic_msgs::DiagnosticStatus::ERROR, s.excursion);
-  else if (s.crashed > 0)
-    status.summary(diagnostic_msgs::DiagnosticStatus::WARN, std::to_string(s.crashed) + " vehicles crashed");
-  else
-    status.summary(diagnostic_msgs::DiagnosticStatus::OK,
-                   s.paused ? std::string("paused")
-                   : s.paused_count > 0
-                       ? "running, " + std::to_string(s.paused_count) + " vehicles paused: " + s.paused_vehicles
-                       : std::string("running"));
+  summarize(status, s.engine, s.fleet, s.crashed > 0 ? std::to_string(s.crashed) + " vehicles crashed" : "");
   status.add("vehicles", engine_->size());
   status.add("fleet size", config_.fleet_size);
   status.add("time mode", pacer_->description());
-  status.add("paused", s.paused);
-  status.add("paused vehicles", s.paused_count);
-  status.add("paused vehicle names", s.paused_vehicles);
-  status.add("simulated time [s]", s.time);
-  status.add("physics steps", s.steps);
-  status.add("schedule resets", s.schedule_resets);
-  status.add("rejected commands", s.rejected_commands);
+  report.addEngineValues(status, s.engine);
+  addPausedValues(status, s.fleet);
+  addCounterValues(status, s.fleet);
   status.add("applied disturbances", s.applied_disturbances);
-  status.add("rejected disturbances", s.rejected_disturbances);
   // The in-process controllers: how many are armed, and their inputs per command level.
   const SwarmControllerCounters& k = s.controllers;
   status.add("in-process controllers", k.controllers);
@@ -501,7 +383,7 @@ void SwarmNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status)
   status.add("crashes", s.crashes);
   status.add("crashed vehicles", s.crashed);
   status.add("pushes", s.pushes);
-  status.add("numerical failures", s.numerical_failures);
+  report.addLatenessValues(status);
 }
 
 }  // namespace ros_layer

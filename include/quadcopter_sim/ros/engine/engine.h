@@ -186,10 +186,11 @@ class Engine
   void enableMarkers(bool on);
 
   // --- any thread: the runtime setters (dynamic_reconfigure) -------------------------
-  /// Pause or resume at the step due now; returns once it took effect.
-  void setPaused(bool paused);
+  /// Pause or resume at the step due now; returns once it took effect (throws
+  /// EngineTimeout after `timeout` seconds of wall time without an answer).
+  void setPaused(bool paused, double timeout = 5.0);
   /// Pause or resume one vehicle at the step due now; returns once it took effect.
-  void setVehiclePaused(std::size_t vehicle, bool paused);
+  void setVehiclePaused(std::size_t vehicle, bool paused, double timeout = 5.0);
   /// A new real-time factor (wall-clock pacing only; 0 = the lossless factor). The
   /// answer says why when refused.
   InputResult setRealTimeFactor(double factor);

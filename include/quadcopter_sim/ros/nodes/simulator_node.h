@@ -27,10 +27,10 @@ namespace quadcopter_sim
 {
 namespace ros_layer
 {
+class EngineDiagnostics;
 class Pacer;
 class RosPublisherSink;
-class SimulatorDiagnostics;
-class SimulatorServices;
+class VehicleServices;
 
 /// Thrown by the constructor when the configuration is invalid; what() lists
 /// every bad key by its resolved name (the parameter toolkit's one exception).
@@ -96,8 +96,8 @@ class SimulatorNode
   std::unique_ptr<Pacer> pacer_;
   std::unique_ptr<RosPublisherSink> publisher_;
   std::unique_ptr<OwnRecording> recording_;
-  std::unique_ptr<SimulatorServices> services_;
-  std::unique_ptr<SimulatorDiagnostics> diagnostics_;
+  std::unique_ptr<VehicleServices> services_;
+  std::unique_ptr<EngineDiagnostics> diagnostics_;
   ros::Subscriber command_sub_, wind_sub_, wrench_sub_;
   /// Run-time knobs (dynamic_reconfigure); last, so it goes first on destruction.
   std::unique_ptr<SimulatorReconfigure> reconfigure_;

@@ -28,18 +28,18 @@
 #include <geometry_msgs/Vector3Stamped.h>
 #include <geometry_msgs/WrenchStamped.h>
 #include <ros/ros.h>
-#include <std_srvs/Empty.h>
 #include <std_srvs/Trigger.h>
 
 #include "quadcopter_sim/AttitudeTarget.h"
 #include "quadcopter_sim/RotorSpeeds.h"
-#include "quadcopter_sim/SetState.h"
 #include "quadcopter_sim/ros/engine/engine.h"
 #include "quadcopter_sim/ros/sinks/own_recording.h"
 #include "quadcopter_sim/ros/engine/pacer.h"
 #include "quadcopter_sim/ros/sinks/ros_publisher_sink.h"
 #include "quadcopter_sim/ros/config/swarm_config.h"
+#include "quadcopter_sim/ros/interface/engine_diagnostics.h"
 #include "quadcopter_sim/ros/interface/swarm_inputs.h"
+#include "quadcopter_sim/ros/interface/vehicle_services.h"
 #include "quadcopter_sim/swarm.h"
 
 namespace quadcopter_sim
@@ -89,12 +89,9 @@ class SwarmNode : private StepHook
   void controllerInput(std::size_t vehicle, SwarmTopic topic, ControllerInput input);
   /// Queues a disturbance of `vehicle` for the physics thread.
   void disturbance(std::size_t vehicle, SwarmTopic topic, DisturbanceInput input);
-  bool onVehicleReset(std::size_t vehicle);
-  /// /<name>/sim/pause and unpause: this vehicle alone (Engine::setVehiclePaused()).
-  bool onVehiclePause(std::size_t vehicle, bool paused);
-  bool onSetState(std::size_t vehicle, SetState::Request& request, SetState::Response& response);
-  bool onReset(std_srvs::Empty::Request&, std_srvs::Empty::Response&);
-  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
+  /// The swarm's status: the engine's and the fleet's values, the controllers' and the
+  /// contacts'.
+  void diagnose(EngineReport& report, diagnostic_updater::DiagnosticStatusWrapper& status);
 
   ros::NodeHandle nh_;
   ros::NodeHandle private_nh_;
@@ -112,14 +109,15 @@ class SwarmNode : private StepHook
   {
     ros::Subscriber command_sub, wind_sub, wrench_sub;
     ros::Subscriber setpoint_sub, cmd_vel_sub, cmd_vel_stamped_sub, attitude_sub, rotor_speeds_sub;
-    ros::ServiceServer reset_srv, set_state_srv, pause_srv, unpause_srv, arm_srv, disarm_srv;
+    ros::ServiceServer arm_srv, disarm_srv;
   };
   std::vector<VehicleIo> io_;
   std::vector<bool> has_controller_;  ///< per vehicle, from the configuration
   ros::Publisher contacts_pub_;
-  ros::ServiceServer pause_srv_, unpause_srv_, reset_srv_;
-  std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
-  ros::WallTimer diagnostics_timer_;
+  /// Each vehicle's /<name>/sim/{reset,set_state,pause,unpause} (pause: that vehicle
+  /// alone), and ~pause, ~unpause and ~reset of the whole swarm.
+  std::unique_ptr<VehicleServices> services_;
+  std::unique_ptr<EngineDiagnostics> diagnostics_;
   std::uint64_t published_contacts_ = 0;  ///< physics thread
   std::uint64_t applied_disturbances_ = 0;  ///< wind and wrench messages applied (physics thread)
 };
