@@ -10,6 +10,8 @@ launch file (the `scenario` private parameter):
   controllers; one /tf message carries every vehicle; frames are <name>/base_link.
 - crash, push: two vehicles fly into each other; the contact is counted (~contacts, and
   /diagnostics); crash: both fall to the ground; push: both stay in the air, apart.
+  crash also asks /uav1/sim/set_state: the reply is the single node's ("state set at
+  simulated time ... s", or the reason it was refused).
 - fleet: two swarm processes under one master, each owning half of one fleet; one tf
   tree with every vehicle, and each process flies its own.
 - bad_parameters: bad per-vehicle values stop the node, naming the vehicle and the key.
@@ -376,6 +378,24 @@ class SwarmTest(unittest.TestCase):
         a.fly_to(0.0, -1.0, 1.0)
         self.assertTrue(a.wait_simulated(FLIGHT, 60.0))
         self.assertLess(distance(a.latest(), (0.0, -1.0, 1.0)), ARRIVAL_TOLERANCE)
+
+    def test_set_state_replies_as_the_single_node(self):
+        if self.scenario() != "crash":
+            self.skipTest("scenario crash only")
+        from quadcopter_sim.srv import SetState, SetStateRequest
+
+        rospy.wait_for_service("/uav1/sim/set_state", STARTUP_TIMEOUT)
+        set_state = rospy.ServiceProxy("/uav1/sim/set_state", SetState)
+        request = SetStateRequest()
+        request.pose.position.z = 2.0
+        request.pose.orientation.w = 1.0
+        answer = set_state(request)
+        self.assertTrue(answer.success, answer.message)
+        self.assertRegex(answer.message, r"^state set at simulated time [0-9]+\.[0-9]{6} s$")
+        request.pose.orientation.w = 0.0  # not a unit quaternion
+        answer = set_state(request)
+        self.assertFalse(answer.success)
+        self.assertIn("unit norm", answer.message)
 
     def test_push(self):
         if self.scenario() != "push":
