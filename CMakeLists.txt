@@ -208,7 +208,7 @@ install(DIRECTORY include/${PROJECT_NAME}/
   DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION}
 )
 catkin_install_python(PROGRAMS scripts/manoeuvre.py scripts/mission.py scripts/plot_bag scripts/plot_swarm
-  scripts/swarm_demo.py
+  scripts/swarm_demo.py scripts/swarm_rviz
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
 install(DIRECTORY config launch rviz

@@ -17,7 +17,7 @@
   <arg name="config" default="" doc="YAML file overriding config/default.yaml and config/swarm.yaml (e.g. vehicles, overrides)"/>
   <arg name="name" default="swarm" doc="name of the swarm node (its private namespace holds the parameters)"/>
   <arg name="nodelet" default="false" doc="run the swarm as a nodelet in its own manager"/>
-  <arg name="rviz" default="false" doc="open rviz with rviz/swarm.rviz"/>
+  <arg name="rviz" default="false" doc="open rviz with rviz/swarm.rviz, framed on the launched vehicles"/>
   <arg name="output" default="screen"/>
   <arg name="required" default="true" doc="shut the launch down when the swarm node ends"/>
   <arg name="record_outputs" default="" doc="path of a bag in which the swarm records every vehicle's outputs, losslessly at any real-time factor (parameter record/path); empty = off"/>
@@ -54,5 +54,8 @@
     <rosparam command="load" file="$(arg config)" if="$(eval arg('config') != '')"/>
   </node>
 
-  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz_$(arg name)" args="-d $(find quadcopter_sim)/rviz/swarm.rviz"/>
+  <!-- rviz/swarm.rviz with the camera and the ground grid framing this swarm's vehicles
+       (scripts/swarm_rviz reads the swarm's parameters). -->
+  <node if="$(arg rviz)" pkg="quadcopter_sim" type="swarm_rviz" name="rviz_$(arg name)"
+        args="--swarm /$(arg name) --config $(find quadcopter_sim)/rviz/swarm.rviz"/>
 </launch>
