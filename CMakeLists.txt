@@ -194,7 +194,7 @@ target_link_libraries(${PROJECT_NAME}_offline_tool ${PROJECT_NAME}_offline ${cat
 add_executable(${PROJECT_NAME}_swarm_offline src/ros/offline/swarm_offline_main.cpp)
 target_link_libraries(${PROJECT_NAME}_swarm_offline ${PROJECT_NAME}_offline ${catkin_LIBRARIES} ${Boost_LIBRARIES})
 
-# The README's parameter tables, written from the code's tables.
+# The parameter tables of docs/parameters.md, written from the code's tables.
 add_executable(${PROJECT_NAME}_parameter_docs src/ros/config/parameter_docs_main.cpp)
 target_link_libraries(${PROJECT_NAME}_parameter_docs ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
 

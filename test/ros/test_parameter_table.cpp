@@ -231,12 +231,13 @@ std::string between(const std::string& text, const std::string& name)
   return text.substr(a + begin.size(), b - a - begin.size());
 }
 
-TEST(ParameterTable, ReadmeTablesAreGeneratedFromTheTables)
+TEST(ParameterTable, DocsTablesAreGeneratedFromTheTables)
 {
-  std::ifstream file(kSource + "/README.md");
+  std::ifstream file(kSource + "/docs/parameters.md");
+  ASSERT_TRUE(file) << kSource << "/docs/parameters.md cannot be read";
   std::stringstream text;
   text << file.rdbuf();
-  // scripts/parameter_docs --write regenerates them.
+  // quadcopter_sim_parameter_docs docs/parameters.md regenerates them.
   EXPECT_EQ(between(text.str(), "simulator parameters"), simulatorParameterTable().markdown());
   EXPECT_EQ(between(text.str(), "controller parameters"), controllerParameterTable().markdown());
 }

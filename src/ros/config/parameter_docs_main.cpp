@@ -1,8 +1,8 @@
-// quadcopter_sim_parameter_docs: writes the README's parameter tables from the
+// quadcopter_sim_parameter_docs: writes the parameter tables of docs/parameters.md from the
 // parameter tables of the code (between the markers "<!-- simulator parameters
 // begin -->" ... "end -->" and the same for the controller), so the documented
-// defaults are the ones the nodes use. test_parameter_table checks the README.
-//   quadcopter_sim_parameter_docs README.md           rewrites the file
+// defaults are the ones the nodes use. test_parameter_table checks the file.
+//   quadcopter_sim_parameter_docs docs/parameters.md  rewrites the file
 //   quadcopter_sim_parameter_docs --print simulator   prints one table
 #include <fstream>
 #include <iostream>
@@ -47,7 +47,7 @@ int main(int argc, char** argv)
   }
   if (argc != 2)
   {
-    std::cerr << "usage: " << argv[0] << " README.md | --print simulator|controller\n";
+    std::cerr << "usage: " << argv[0] << " docs/parameters.md | --print simulator|controller\n";
     return 1;
   }
   std::ifstream in(argv[1]);

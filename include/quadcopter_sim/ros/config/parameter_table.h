@@ -8,8 +8,8 @@
 // The tables themselves (simulatorParameterTable(), controllerParameterTable()) are
 // the one source of the defaults: config/default.yaml and config/controller.yaml are
 // proven equal to them value by value (test_parameter_table), the dynamic_reconfigure
-// definitions (cfg/) take their defaults from those files, and the README's tables
-// are generated from them (scripts/parameter_docs).
+// definitions (cfg/) take their defaults from those files, and the tables of
+// docs/parameters.md are generated from them (quadcopter_sim_parameter_docs).
 #pragma once
 
 #include <limits>
