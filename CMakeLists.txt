@@ -369,9 +369,11 @@ if(CATKIN_ENABLE_TESTING)
     add_rostest(test/ros/swarm_${scenario}.test DEPENDENCIES ${PROJECT_NAME}_swarm ${PROJECT_NAME}_nodelets)
   endforeach()
   # The swarm's own recording (every vehicle in one bag, nothing lost at factor 100); the
-  # swarm demo's mission on 4 vehicles, and its top view from that recording.
+  # swarm demo's mission on 4 vehicles, and its top view from that recording; the rviz
+  # view framed on the launched swarm.
   add_rostest(test/ros/swarm_own_recording.test DEPENDENCIES ${PROJECT_NAME}_swarm)
   add_rostest(test/ros/swarm_demo.test DEPENDENCIES ${PROJECT_NAME}_swarm)
+  add_rostest(test/ros/swarm_rviz.test)
   # The nodelet build flies the same take-off.
   add_rostest(test/ros/nodelet_takeoff.test DEPENDENCIES ${PROJECT_NAME}_nodelets)
 endif()
