@@ -140,6 +140,37 @@ TEST(ParameterReader, AbsentKeysTakeTheTablesDefaults)
   EXPECT_EQ(read.defaulted(), std::vector<std::string>({ "other_rate", "count", "group/flag", "mode", "offset" }));
 }
 
+TEST(ParameterReader, AKeyWithoutADefaultKeepsTheCallersValueWhenAbsent)
+{
+  const ParameterTable table({
+      withoutDefault(integerParameter("count", "", 0.0, Range::closed(1.0, 10.0), "a count"), "all of them"),
+      realParameter("rate", "Hz", 100.0, Range::positive(), "a rate"),
+  });
+  const ParameterSpec& count_spec = *table.find("count");
+  EXPECT_FALSE(count_spec.hasOwnDefault());
+  EXPECT_TRUE(table.find("rate")->hasOwnDefault());
+  EXPECT_EQ(count_spec.defaultText(), "all of them");
+  EXPECT_EQ(findParameter(table.defaultsTree(), "count"), nullptr);  // the shipped YAML leaves it out
+  EXPECT_NE(findParameter(table.defaultsTree(), "rate"), nullptr);
+
+  std::vector<ConfigProblem> problems;
+  const XmlRpcValue empty;
+  ParameterReader absent(table, empty, "/ns", &problems);
+  int count = -1;
+  EXPECT_TRUE(absent.read("count", &count));
+  EXPECT_EQ(count, -1);
+  EXPECT_EQ(absent.defaulted(), std::vector<std::string>({ "count" }));
+
+  XmlRpcValue tree;
+  tree["count"] = 11;
+  ParameterReader present(table, tree, "/ns", &problems);
+  EXPECT_FALSE(present.read("count", &count));
+  ASSERT_EQ(problems.size(), 1u) << formatConfigProblems(problems);
+  EXPECT_EQ(problems[0].key, "/ns/count");
+  EXPECT_EQ(problems[0].reason, "must be in [1, 10] (got 11)");
+  EXPECT_EQ(count, -1);
+}
+
 TEST(ParameterReader, BadValuesAreNamedOnceWithTheirReason)
 {
   std::vector<ConfigProblem> problems;

@@ -142,6 +142,8 @@ std::string ParameterSpec::defaultText() const
 {
   if (!default_from.empty())
     return "= " + default_from;
+  if (!no_default.empty())
+    return no_default;
   switch (type)
   {
     case ParameterType::kBoolean:
@@ -270,6 +272,12 @@ ParameterSpec defaultFrom(ParameterSpec spec, const std::string& other_key)
   return spec;
 }
 
+ParameterSpec withoutDefault(ParameterSpec spec, const std::string& absent_means)
+{
+  spec.no_default = absent_means;
+  return spec;
+}
+
 ParameterTable::ParameterTable(std::vector<ParameterSpec> specs, std::vector<std::string> external_keys)
   : specs_(std::move(specs)), external_(std::move(external_keys))
 {
@@ -331,7 +339,7 @@ XmlRpc::XmlRpcValue ParameterTable::defaultsTree() const
   tree.begin();  // a (possibly empty) map
   for (const ParameterSpec& spec : specs_)
   {
-    if (!spec.default_from.empty())
+    if (!spec.hasOwnDefault())
       continue;
     XmlRpcValue* node = &tree;
     std::string::size_type start = 0;
@@ -462,7 +470,7 @@ bool ParameterReader::read(const std::string& key, bool* out)
   const XmlRpcValue* value = lookup(key);
   if (value == nullptr)
   {
-    if (s.default_from.empty())
+    if (s.hasOwnDefault())
       *out = s.default_bool;
     return true;
   }
@@ -480,7 +488,7 @@ bool ParameterReader::readNumber(const ParameterSpec& s, double* out)
   const XmlRpcValue* value = lookup(s.key);
   if (value == nullptr)
   {
-    if (s.default_from.empty())
+    if (s.hasOwnDefault())
       *out = s.default_number;
     return true;
   }
@@ -529,7 +537,7 @@ bool ParameterReader::read(const std::string& key, std::string* out)
   const XmlRpcValue* value = lookup(key);
   if (value == nullptr)
   {
-    if (s.default_from.empty())
+    if (s.hasOwnDefault())
       *out = s.default_text;
     return true;
   }
@@ -560,7 +568,7 @@ bool ParameterReader::readVector(const std::string& key, int size, std::vector<d
   if (value == nullptr)
   {
     out->clear();
-    if (s.default_from.empty())
+    if (s.hasOwnDefault())
       *out = s.default_vector;
     return true;
   }

@@ -5,8 +5,8 @@
 // ros::NodeHandle::getParam("") returns) and nothing else of ROS, so every loader
 // built on it is unit-tested without a master.
 //
-// The tables themselves (simulatorParameterTable(), controllerParameterTable()) are
-// the one source of the defaults: config/default.yaml and config/controller.yaml are
+// The tables themselves (simulatorParameterTable(), controllerParameterTable(),
+// swarmParameterTable()) are the one source of the defaults: config/default.yaml and config/controller.yaml are
 // proven equal to them value by value (test_parameter_table), the dynamic_reconfigure
 // definitions (cfg/) take their defaults from those files, and the README's tables
 // are generated from them (scripts/parameter_docs).
@@ -88,13 +88,21 @@ struct ParameterSpec
   /// Not empty: an absent key takes the value of this other key (e.g. tf_rate =
   /// odom_rate), and the shipped YAML leaves it out.
   std::string default_from;
+  /// Not empty: the key has no default, and this says what its absence means (e.g.
+  /// "all the rest"); an absent key keeps what the caller put in *out beforehand, and
+  /// the shipped YAML leaves it out.
+  std::string no_default;
   int size = 0;  ///< elements of a kVector
   Range range;   ///< numbers and each element of a kVector
   std::vector<std::string> choices;  ///< kString: the allowed values; empty = any
   std::string doc;                   ///< one line: what it means
 
-  /// The default as YAML writes it ("0.468", "true", "[0, 0, 0]", "newton_euler", "= odom_rate").
+  /// The default as YAML writes it ("0.468", "true", "[0, 0, 0]", "newton_euler", "= odom_rate"),
+  /// or no_default.
   std::string defaultText() const;
+  /// True when an absent key takes default_bool, default_number, ... (neither
+  /// default_from nor no_default is set).
+  bool hasOwnDefault() const { return default_from.empty() && no_default.empty(); }
   /// The expected value in words, for messages: "a number [kg]", "true or false", ...
   std::string expected() const;
 };
@@ -111,6 +119,8 @@ ParameterSpec vectorParameter(const std::string& key, const std::string& unit, s
                               Range range, const std::string& doc);
 /// `spec` whose absent key takes the value of `other_key`.
 ParameterSpec defaultFrom(ParameterSpec spec, const std::string& other_key);
+/// `spec` without a default; `absent_means` says what leaving it out does.
+ParameterSpec withoutDefault(ParameterSpec spec, const std::string& absent_means);
 
 /// The keys one node reads.
 class ParameterTable
@@ -130,8 +140,8 @@ class ParameterTable
   std::vector<std::string> unknownKeys(const XmlRpc::XmlRpcValue& tree, const std::string& ns,
                                        const std::vector<std::string>& skip_maps = {}) const;
 
-  /// The tree of every default (keys with default_from left out): what the shipped
-  /// YAML file holds.
+  /// The tree of every default (keys with default_from or no_default left out): what
+  /// the shipped YAML file holds.
   XmlRpc::XmlRpcValue defaultsTree() const;
 
   /// True when `value` is the default of `spec` (same type, equal value).
@@ -148,7 +158,8 @@ class ParameterTable
 /// Reads one namespace's tree against a table, collecting problems with fully
 /// resolved key names. Every read_*() takes the key's spec from the table:
 ///  - absent: the table's default is stored and the key is remembered in defaulted()
-///    (a key with default_from keeps what the caller put in *out beforehand);
+///    (a key with default_from or no_default keeps what the caller put in *out
+///    beforehand);
 ///  - present and of the right type and range: stored;
 ///  - otherwise: a problem ("must be ... [unit], got ..."); *out is untouched.
 /// Returns true when *out holds a valid value. A key gets at most one problem: a
@@ -179,7 +190,7 @@ class ParameterReader
     std::vector<double> values;
     if (!readVector(key, N, &values))
       return false;
-    if (!values.empty())  // empty: a default_from key that was absent
+    if (!values.empty())  // empty: an absent key without a default of its own
       for (int i = 0; i < N; ++i)
         (*out)[i] = values[static_cast<std::size_t>(i)];
     return true;
@@ -233,6 +244,11 @@ const ParameterTable& controllerParameterTable();
 /// The vehicle keys the controller reads from the vehicle namespace (a subset of the
 /// simulator's table, with its defaults: Table 1).
 const ParameterTable& controllerVehicleParameterTable();
+
+/// The swarm node's own keys (config/swarm.yaml): grid/*, contacts/*, select/*, and the
+/// controller/enabled and controller/rate of each vehicle; vehicles, overrides and
+/// record/* are read by their own rules (swarm_config.h, own_recording.h).
+const ParameterTable& swarmParameterTable();
 
 }  // namespace ros_layer
 }  // namespace quadcopter_sim
