@@ -202,6 +202,50 @@ TEST(SwarmConfig, BadSwarmKeys)
   expectOneProblem(clean, kNs + "/vehicles", { "not a valid name" });
 }
 
+TEST(SwarmConfig, SwarmKeysAreCheckedByTheParameterTablesReader)
+{
+  // The reasons are those of every node's keys (ParameterReader), resolved in the swarm's namespace.
+  expectOneProblem(shipped("grid: {spacing: wide}"), kNs + "/grid/spacing", { "must be a number [m], got a string" });
+  expectOneProblem(shipped("grid: {origin: [0, .nan, 0]}"), kNs + "/grid/origin",
+                   { "element 1 (y) must be a finite number [m]" });
+  expectOneProblem(shipped("grid: {columns: 1.5}"), kNs + "/grid/columns", { "whole number" });
+  expectOneProblem(shipped("contacts: {enabled: 'yes'}"), kNs + "/contacts/enabled",
+                   { "must be true or false, got a string" });
+  expectOneProblem(shipped("select: {count: 0}"), kNs + "/select/count", { "must be in [1, 100000] (got 0)" });
+  expectOneProblem(shipped("controller: {enabled: true, rate: -100}"), kNs + "/controller/rate",
+                   { "must be > 0 [Hz] (got -100)" });
+  // A whole number written as a real is a whole number, as for every integer key.
+  SwarmConfig config;
+  const auto problems = loadSwarmConfig(shipped("grid: {count: 3.0}"), kNs, &config);
+  ASSERT_TRUE(problems.empty()) << describe(problems);
+  EXPECT_EQ(config.vehicles.size(), 3u);
+  // Every bad name of the list is named, in the one problem of the key.
+  expectOneProblem(shipped("vehicles: [a, 2b, a, _c]", false), kNs + "/vehicles",
+                   { "\"2b\" is not a valid name", "\"a\" is listed twice", "\"_c\" is not a valid name" });
+}
+
+TEST(SwarmConfig, SwarmYamlHoldsTheSwarmTablesDefaults)
+{
+  // config/swarm.yaml documents the swarm's keys with the table's defaults; its
+  // controller/ keys are the launch file's choice (an in-process controller at 100 Hz).
+  const XmlRpcValue yaml = loadYamlFiles({ kSource + "/config/swarm.yaml" });
+  for (const ParameterSpec& spec : swarmParameterTable().specs())
+  {
+    if (spec.key.compare(0, 11, "controller/") == 0)
+      continue;
+    const XmlRpcValue* value = findParameter(yaml, spec.key);
+    if (!spec.hasOwnDefault())
+    {
+      EXPECT_EQ(value, nullptr) << spec.key << " has no default and must be left out (commented)";
+      continue;
+    }
+    ASSERT_NE(value, nullptr) << "config/swarm.yaml lacks " << spec.key << " (default " << spec.defaultText() << ")";
+    EXPECT_TRUE(ParameterTable::isDefault(spec, *value))
+        << spec.key << " is " << XmlRpcValue(*value).toXml() << ", the table says " << spec.defaultText();
+  }
+  EXPECT_TRUE(unknownSwarmKeys(yaml, kNs).empty());
+}
+
 TEST(SwarmConfig, OwnRecordingKeysAreTheSwarmsAsTheSingleNodes)
 {
   SwarmConfig config;

@@ -13,10 +13,11 @@
 //   select/first, select/count, select/name_prefix   the vehicles this process owns
 //   record/path, record/topics           the own recording: every vehicle's outputs in one bag
 //
-// Each vehicle's tree is the shared tree with its overrides laid over it; the single
-// node's loader (loadSimulatorConfig) then reads it, so every key of the single node
-// works per vehicle, with the same checks. A problem names the vehicle and the fully
-// resolved key the bad value came from.
+// The swarm's own keys are those of swarmParameterTable() (parameter_table.h), read by
+// the table's reader as every node's keys are. Each vehicle's tree is the shared tree
+// with its overrides laid over it; the single node's loader (loadSimulatorConfig) then
+// reads it, so every key of the single node works per vehicle, with the same checks. A
+// problem names the vehicle and the fully resolved key the bad value came from.
 #pragma once
 
 #include <cstdint>
