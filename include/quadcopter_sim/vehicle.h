@@ -52,6 +52,15 @@ struct VehicleLimits
   /// Every problem (a bound that is not finite and positive), each naming its key,
   /// e.g. "limits/max_wind".
   std::vector<ParameterProblem> validate() const;
+
+  /// The one rule for a wind [m/s]: at start (VehicleConfig::validate(), and the
+  /// parameter check of the key wind), at run time (Vehicle::setWind()) and from
+  /// dynamic_reconfigure. Empty when `wind` is finite and |wind| <= max_wind, otherwise
+  /// the reason: "must be finite [m/s] (got [..])" or "|wind| = 300 m/s exceeds
+  /// limits/max_wind = 200 m/s". |wind| is stableNorm(), so 1e300 on an axis reads
+  /// 1e+300, not the infinity that squaring it gives. A max_wind that is not finite
+  /// bounds nothing (validate() names it).
+  std::string windProblem(const Eigen::Vector3d& wind) const;
 };
 
 /// Frame of an external wrench (and of wind, which is world-frame only).

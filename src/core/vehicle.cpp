@@ -139,6 +139,15 @@ std::vector<ParameterProblem> VehicleLimits::validate() const
   return problems;
 }
 
+std::string VehicleLimits::windProblem(const Eigen::Vector3d& wind) const
+{
+  if (!wind.allFinite())
+    return "must be finite [m/s] (got " + show(wind) + ")";
+  if (!std::isfinite(max_wind))
+    return std::string();
+  return beyond("wind", wind.stableNorm(), "max_wind", max_wind, "m/s");
+}
+
 std::vector<ParameterProblem> VehicleConfig::validate() const
 {
   std::vector<ParameterProblem> problems = params.validate();
@@ -165,10 +174,9 @@ std::vector<ParameterProblem> VehicleConfig::validate() const
     problems.push_back({ "command_timeout", "must be a finite number >= 0 [s] (got " + show(command_timeout) + ")" });
   if (!std::isfinite(wrench_duration) || wrench_duration < 0.0)
     problems.push_back({ "wrench_duration", "must be a finite number >= 0 [s] (got " + show(wrench_duration) + ")" });
-  if (!wind.allFinite())
-    problems.push_back({ "wind", "must be finite [m/s] (got " + show(wind) + ")" });
-  else if (std::isfinite(limits.max_wind) && wind.stableNorm() > limits.max_wind)
-    problems.push_back({ "wind", beyond("wind", wind.stableNorm(), "max_wind", limits.max_wind, "m/s") });
+  const std::string wind_problem = limits.windProblem(wind);
+  if (!wind_problem.empty())
+    problems.push_back({ "wind", wind_problem });
   if (params.validate().empty() && limits.validate().empty())
   {
     const State& s = initial_state;
@@ -245,7 +253,7 @@ InputResult Vehicle::setWind(const Eigen::Vector3d& wind, const std::string& fra
     return reject(
         "the wind must be in the world frame " + quoted(config_.world_frame) + " (got " + quoted(frame_id) + ")",
         &counters_.rejected_disturbances);
-  const std::string too_strong = beyond("wind", wind.stableNorm(), "max_wind", config_.limits.max_wind, "m/s");
+  const std::string too_strong = config_.limits.windProblem(wind);  // the bound: wind is finite here
   if (!too_strong.empty())
     return reject(too_strong, &counters_.rejected_disturbances);
   wind_ = wind;

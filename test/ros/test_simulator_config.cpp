@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include "quadcopter_sim/ros/config/simulator_config.h"
+#include "quadcopter_sim/ros/config/simulator_reconfigure.h"
+#include "quadcopter_sim/vehicle.h"
 
 namespace quadcopter_sim
 {
@@ -266,6 +268,36 @@ TEST(SimulatorConfig, EachBadValueIsNamedWithItsReason)
   t = defaults();
   t["inertia"]["zz"] = 1.0;
   expectOneProblem(t, "inertia/zz", "exceeds the sum of the other two");
+}
+
+TEST(SimulatorConfig, TheWindBoundIsTheVehiclesRule)
+{
+  // One rule (VehicleLimits::windProblem()) for the parameter at start, dynamic_reconfigure
+  // and the wind topic: the same reason, the parameter's naming the key.
+  const Eigen::Vector3d wind(300.0, 0.0, 0.0);
+  const std::string rule = VehicleLimits().windProblem(wind);
+  EXPECT_EQ(rule, "|wind| = 300 m/s exceeds limits/max_wind = 200 m/s");
+
+  XmlRpcValue t = defaults();
+  t["wind"] = list({ wind.x(), wind.y(), wind.z() });
+  expectOneProblem(t, "wind", rule);
+  EXPECT_EQ(load(t)[0].reason, rule);
+
+  // A bound of its own is the bound the rule applies.
+  t["limits"]["max_wind"] = 400.0;
+  EXPECT_TRUE(load(t).empty()) << formatConfigProblems(load(t));
+  t["limits"]["max_wind"] = 100.0;
+  expectOneProblem(t, "wind", "exceeds limits/max_wind = 100 m/s");
+
+  std::vector<ConfigProblem> problems;
+  SimulatorKnobs requested;
+  requested.wind = wind;
+  checkSimulatorKnobs(SimulatorKnobs(), requested, VehicleLimits().max_wind, kNs, &problems);
+  ASSERT_EQ(problems.size(), 1u) << formatConfigProblems(problems);
+  EXPECT_EQ(problems[0].reason, rule);
+
+  Vehicle vehicle { VehicleConfig() };
+  EXPECT_EQ(vehicle.setWind(wind).reason, "rejected: " + rule);
 }
 
 TEST(SimulatorConfig, NothingSetIsTable1)

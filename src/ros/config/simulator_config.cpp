@@ -158,62 +158,69 @@ const ParameterTable& simulatorParameterTable()
   return table;
 }
 
-std::vector<ConfigProblem> loadSimulatorConfig(const XmlRpc::XmlRpcValue& tree, const std::string& ns,
-                                               SimulatorConfig* config)
+namespace
 {
-  std::vector<ConfigProblem> problems;
-  ParameterReader read(simulatorParameterTable(), tree, ns, &problems);
-  SimulatorConfig c;
-  Parameters& p = c.params;
+/// The model (Table 1; eqs. 6-11, 21) and the core's own checks of it (e.g. the hover
+/// speed, the inertia's triangle inequality), whose fields are named as the keys.
+void readModel(ParameterReader& read, Parameters* p)
+{
+  read.read("gravity", &p->gravity);
+  read.read("mass", &p->mass);
+  read.read("arm_length", &p->arm_length);
+  read.read("thrust_coefficient", &p->thrust_coefficient);
+  read.read("torque_coefficient", &p->torque_coefficient);
+  read.read("rotor_inertia", &p->rotor_inertia);
+  p->gyro_rotor_inertia = p->rotor_inertia;  // I_r defaults to I_M
+  read.read("gyro_rotor_inertia", &p->gyro_rotor_inertia);
+  read.read("inertia/xx", &p->inertia.x());
+  read.read("inertia/yy", &p->inertia.y());
+  read.read("inertia/zz", &p->inertia.z());
+  read.read("linear_drag/x", &p->linear_drag.x());
+  read.read("linear_drag/y", &p->linear_drag.y());
+  read.read("linear_drag/z", &p->linear_drag.z());
+  read.read("motor_time_constant", &p->motor_time_constant);
+  read.read("max_rotor_speed", &p->max_rotor_speed);
+  read.read("ground/enabled", &p->ground_enabled);
+  read.read("ground/height", &p->ground_height);
+  for (const ParameterProblem& problem : p->validate())
+    read.problem(problem.field, problem.reason);  // a key already reported is not reported twice
+}
 
-  read.read("gravity", &p.gravity);
-  read.read("mass", &p.mass);
-  read.read("arm_length", &p.arm_length);
-  read.read("thrust_coefficient", &p.thrust_coefficient);
-  read.read("torque_coefficient", &p.torque_coefficient);
-  read.read("rotor_inertia", &p.rotor_inertia);
-  p.gyro_rotor_inertia = p.rotor_inertia;  // I_r defaults to I_M
-  read.read("gyro_rotor_inertia", &p.gyro_rotor_inertia);
-  read.read("inertia/xx", &p.inertia.x());
-  read.read("inertia/yy", &p.inertia.y());
-  read.read("inertia/zz", &p.inertia.z());
-  read.read("linear_drag/x", &p.linear_drag.x());
-  read.read("linear_drag/y", &p.linear_drag.y());
-  read.read("linear_drag/z", &p.linear_drag.z());
-  read.read("motor_time_constant", &p.motor_time_constant);
-  read.read("max_rotor_speed", &p.max_rotor_speed);
-  read.read("ground/enabled", &p.ground_enabled);
-  read.read("ground/height", &p.ground_height);
+/// Reads the rate `key` into *rate; a rate above `physics_rate` is a problem (0: the
+/// physics rate is not valid, and nothing is compared with it).
+void readRateUpToPhysics(ParameterReader& read, const std::string& key, double physics_rate, double* rate)
+{
+  if (read.read(key, rate) && physics_rate > 0.0 && *rate > physics_rate)
+    read.problem(key, "must not exceed physics_rate = " + formatNumber(physics_rate) + " Hz (got " +
+                          formatNumber(*rate) + ")");
+}
 
-  // The core's own checks (e.g. the hover speed, the inertia's triangle inequality).
-  // Its fields are named as the keys; a key already reported is not reported twice.
-  for (const ParameterProblem& problem : p.validate())
-    read.problem(problem.field, problem.reason);
+/// physics_rate and the rates of odom, imu, tf and rotor_speeds (none above the
+/// physics rate; a bad physics rate is one problem, not one more for every rate
+/// compared with it). Returns the physics rate to compare other rates with: 0 when
+/// it is not valid.
+double readRates(ParameterReader& read, SimulatorConfig* c)
+{
+  const double physics_rate = read.read("physics_rate", &c->physics_rate) ? c->physics_rate : 0.0;
+  readRateUpToPhysics(read, "odom_rate", physics_rate, &c->odom_rate);
+  readRateUpToPhysics(read, "imu_rate", physics_rate, &c->imu_rate);
+  // tf and rotor_speeds default to odom_rate, already checked when they are absent.
+  c->tf_rate = c->odom_rate;
+  readRateUpToPhysics(read, "tf_rate", read.present("tf_rate") ? physics_rate : 0.0, &c->tf_rate);
+  c->rotor_speeds_rate = c->odom_rate;
+  readRateUpToPhysics(read, "rotor_speeds_rate", read.present("rotor_speeds_rate") ? physics_rate : 0.0,
+                      &c->rotor_speeds_rate);
+  c->options.time_step = 1.0 / c->physics_rate;
+  return physics_rate;
+}
 
-  // Rates: outputs not above the physics rate (a bad physics rate is one problem,
-  // not one more for every rate compared with it).
-  const bool have_physics = read.read("physics_rate", &c.physics_rate);
-  auto output_rate = [&](const char* key, double* rate)
-  {
-    // A rate that defaults to odom_rate is checked with odom_rate, not again.
-    const bool derived = !simulatorParameterTable().find(key)->default_from.empty() && !read.present(key);
-    if (read.read(key, rate) && !derived && have_physics && *rate > c.physics_rate)
-      read.problem(key, "must not exceed physics_rate = " + formatNumber(c.physics_rate) + " Hz (got " +
-                            formatNumber(*rate) + ")");
-  };
-  output_rate("odom_rate", &c.odom_rate);
-  output_rate("imu_rate", &c.imu_rate);
-  c.tf_rate = c.odom_rate;
-  output_rate("tf_rate", &c.tf_rate);
-  c.rotor_speeds_rate = c.odom_rate;
-  output_rate("rotor_speeds_rate", &c.rotor_speeds_rate);
-  c.options.time_step = 1.0 / c.physics_rate;
-
-  // Frames: tf2 frame ids, non-empty, without a leading slash, distinct.
-  const bool have_world = read.read("world_frame", &c.world_frame);
-  const bool have_base = read.read("base_frame", &c.base_frame);
-  for (const auto& frame : { std::make_tuple("world_frame", &c.world_frame, have_world),
-                             std::make_tuple("base_frame", &c.base_frame, have_base) })
+/// The tf2 frame ids: not empty, without a leading slash or white space, distinct.
+void readFrames(ParameterReader& read, SimulatorConfig* c)
+{
+  const bool have_world = read.read("world_frame", &c->world_frame);
+  const bool have_base = read.read("base_frame", &c->base_frame);
+  for (const auto& frame : { std::make_tuple("world_frame", &c->world_frame, have_world),
+                             std::make_tuple("base_frame", &c->base_frame, have_base) })
   {
     const std::string& name = *std::get<1>(frame);
     if (!std::get<2>(frame))
@@ -225,56 +232,70 @@ std::vector<ConfigProblem> loadSimulatorConfig(const XmlRpc::XmlRpcValue& tree, 
     else if (name.find_first_of(" \t\n") != std::string::npos)
       read.problem(std::get<0>(frame), "must not contain white space (got \"" + name + "\")");
   }
-  if (have_world && have_base && !c.world_frame.empty() && c.world_frame == c.base_frame)
-    read.problem("base_frame", "must differ from world_frame (both are \"" + c.world_frame + "\")");
+  if (have_world && have_base && !c->world_frame.empty() && c->world_frame == c->base_frame)
+    read.problem("base_frame", "must differ from world_frame (both are \"" + c->world_frame + "\")");
+}
 
-  // Initial state.
-  const bool have_position = read.read("initial_position", &c.initial_position);
-  read.read("initial_rpy", &c.initial_rpy);
-  if (read.read("initial_rotor_speeds", &c.initial_rotor_speeds) && std::isfinite(p.max_rotor_speed) &&
-      (c.initial_rotor_speeds.array() > p.max_rotor_speed).any())
+/// The initial position (not below the ground), attitude and rotor speeds (at most
+/// max_rotor_speed).
+void readInitialState(ParameterReader& read, SimulatorConfig* c)
+{
+  const Parameters& p = c->params;
+  const bool have_position = read.read("initial_position", &c->initial_position);
+  read.read("initial_rpy", &c->initial_rpy);
+  if (read.read("initial_rotor_speeds", &c->initial_rotor_speeds) && std::isfinite(p.max_rotor_speed) &&
+      (c->initial_rotor_speeds.array() > p.max_rotor_speed).any())
     read.problem("initial_rotor_speeds",
                  "must not exceed max_rotor_speed = " + formatNumber(p.max_rotor_speed) + " rad/s");
-  if (have_position && p.ground_enabled && std::isfinite(p.ground_height) && c.initial_position.z() < p.ground_height)
+  if (have_position && p.ground_enabled && std::isfinite(p.ground_height) && c->initial_position.z() < p.ground_height)
   {
-    read.problem("initial_position", "z = " + formatNumber(c.initial_position.z()) + " m is below ground/height = " +
+    read.problem("initial_position", "z = " + formatNumber(c->initial_position.z()) + " m is below ground/height = " +
                                          formatNumber(p.ground_height) + " m (disable ground/enabled or start higher)");
   }
+}
 
-  read.read("command_timeout", &c.command_timeout);
-
+/// The command watchdog, the dynamics model and the integrator.
+void readStepping(ParameterReader& read, SimulatorConfig* c)
+{
+  read.read("command_timeout", &c->command_timeout);
   std::string name;
   if (read.read("model", &name))
-    parseDynamicsModel(name, &c.options.model);
+    parseDynamicsModel(name, &c->options.model);
   if (read.read("integrator", &name))
-    parseIntegratorType(name, &c.options.integrator);
+    parseIntegratorType(name, &c->options.integrator);
+}
 
-  // Time.
-  read.read("publish_clock", &c.publish_clock);
-  if (read.read("clock_rate", &c.clock_rate) && have_physics && c.clock_rate > c.physics_rate)
-    read.problem("clock_rate", "must not exceed physics_rate = " + formatNumber(c.physics_rate) + " Hz (got " +
-                                   formatNumber(c.clock_rate) + ")");
-  read.read("real_time_factor", &c.real_time_factor);
-  read.read("lossless_real_time_factor", &c.lossless_real_time_factor);
-  read.read("start_paused", &c.start_paused);
-  read.read("lockstep", &c.lockstep);
-  if (read.read("lockstep_period", &c.lockstep_period) && have_physics)
+/// Time (docs/time.md): /clock, the real-time factor, pause, lockstep (a whole number
+/// of physics steps per period) and the publishers' queue.
+void readTime(ParameterReader& read, double physics_rate, SimulatorConfig* c)
+{
+  read.read("publish_clock", &c->publish_clock);
+  readRateUpToPhysics(read, "clock_rate", physics_rate, &c->clock_rate);
+  read.read("real_time_factor", &c->real_time_factor);
+  read.read("lossless_real_time_factor", &c->lossless_real_time_factor);
+  read.read("start_paused", &c->start_paused);
+  read.read("lockstep", &c->lockstep);
+  if (read.read("lockstep_period", &c->lockstep_period) && physics_rate > 0.0)
   {
-    const double steps = c.lockstep_period * c.physics_rate;
+    const double steps = c->lockstep_period * physics_rate;
     if (std::abs(steps - std::round(steps)) > 1e-6 * std::max(1.0, steps) || std::round(steps) < 1.0)
-      read.problem("lockstep_period",
-                   "must be a whole number of physics steps (1 / physics_rate = " + formatNumber(1.0 / c.physics_rate) +
-                       " s; got " + formatNumber(c.lockstep_period) + " s)");
+      read.problem("lockstep_period", "must be a whole number of physics steps (1 / physics_rate = " +
+                                          formatNumber(1.0 / physics_rate) + " s; got " +
+                                          formatNumber(c->lockstep_period) + " s)");
     else
-      c.lockstep_steps = static_cast<int>(std::lround(steps));
+      c->lockstep_steps = static_cast<int>(std::lround(steps));
   }
-  read.read("output_queue_size", &c.output_queue_size);
+  read.read("output_queue_size", &c->output_queue_size);
+}
 
-  // Sensors and disturbances.
-  read.read("seed", &c.seed);
+/// Sensors and disturbances (docs/noise.md): the seed, the IMU's and the odometry
+/// sensor's noise (with the core's checks), wind and the wrench's duration.
+void readSensors(ParameterReader& read, double physics_rate, SimulatorConfig* c)
+{
+  read.read("seed", &c->seed);
   for (const char* sensor : { "gyroscope", "accelerometer" })
   {
-    InertialSensorNoise& n = std::string(sensor) == "gyroscope" ? c.imu_noise.gyroscope : c.imu_noise.accelerometer;
+    InertialSensorNoise& n = std::string(sensor) == "gyroscope" ? c->imu_noise.gyroscope : c->imu_noise.accelerometer;
     const std::string base = std::string("imu/") + sensor + "/";
     read.read(base + "noise_density", &n.noise_density);
     read.read(base + "bias_random_walk", &n.bias_random_walk);
@@ -282,41 +303,57 @@ std::vector<ConfigProblem> loadSimulatorConfig(const XmlRpc::XmlRpcValue& tree, 
     read.read(base + "turn_on_bias_stddev", &n.turn_on_bias_stddev);
     read.read(base + "scale_factor_error", &n.scale_factor_error);
   }
-  read.read("imu/orientation_noise", &c.imu_noise.orientation_noise);
-  for (const ParameterProblem& problem : c.imu_noise.validate())
+  read.read("imu/orientation_noise", &c->imu_noise.orientation_noise);
+  for (const ParameterProblem& problem : c->imu_noise.validate())
     read.problem(problem.field, problem.reason);
-  read.read("odometry_sensor/enabled", &c.odometry_sensor_enabled);
-  if (read.read("odometry_sensor/rate", &c.odometry_sensor_rate) && have_physics &&
-      c.odometry_sensor_rate > c.physics_rate)
-    read.problem("odometry_sensor/rate", "must not exceed physics_rate = " + formatNumber(c.physics_rate) + " Hz");
-  read.read("odometry_sensor/position_noise", &c.odometry_noise.position_noise);
-  read.read("odometry_sensor/attitude_noise", &c.odometry_noise.attitude_noise);
-  read.read("odometry_sensor/linear_velocity_noise", &c.odometry_noise.linear_velocity_noise);
-  read.read("odometry_sensor/angular_velocity_noise", &c.odometry_noise.angular_velocity_noise);
-  for (const ParameterProblem& problem : c.odometry_noise.validate())
+  read.read("odometry_sensor/enabled", &c->odometry_sensor_enabled);
+  readRateUpToPhysics(read, "odometry_sensor/rate", physics_rate, &c->odometry_sensor_rate);
+  read.read("odometry_sensor/position_noise", &c->odometry_noise.position_noise);
+  read.read("odometry_sensor/attitude_noise", &c->odometry_noise.attitude_noise);
+  read.read("odometry_sensor/linear_velocity_noise", &c->odometry_noise.linear_velocity_noise);
+  read.read("odometry_sensor/angular_velocity_noise", &c->odometry_noise.angular_velocity_noise);
+  for (const ParameterProblem& problem : c->odometry_noise.validate())
     read.problem(problem.field, problem.reason);
-  read.read("wind", &c.wind);
-  read.read("wrench_duration", &c.wrench_duration);
+  read.read("wind", &c->wind);
+  read.read("wrench_duration", &c->wrench_duration);
+}
 
-  read.read("markers/enabled", &c.markers_enabled);
-  if (read.read("markers/rate", &c.markers_rate) && have_physics && c.markers_rate > c.physics_rate)
-    read.problem("markers/rate", "must not exceed physics_rate = " + formatNumber(c.physics_rate) + " Hz (got " +
-                                     formatNumber(c.markers_rate) + ")");
-
-  read.read("limits/max_position", &c.limits.max_position);
-  read.read("limits/max_velocity", &c.limits.max_velocity);
-  read.read("limits/max_body_rate", &c.limits.max_body_rate);
-  read.read("limits/max_wind", &c.limits.max_wind);
-  read.read("limits/max_external_force", &c.limits.max_external_force);
-  read.read("limits/max_external_torque", &c.limits.max_external_torque);
-  if (c.wind.norm() > c.limits.max_wind)
-    read.problem("wind", "|wind| = " + formatNumber(c.wind.norm()) +
-                             " m/s exceeds limits/max_wind = " + formatNumber(c.limits.max_wind) + " m/s");
-  if (c.initial_position.norm() > c.limits.max_position)
-    read.problem("initial_position", "|initial_position| = " + formatNumber(c.initial_position.norm()) +
-                                         " m exceeds limits/max_position = " + formatNumber(c.limits.max_position) +
+/// The plausibility bounds (vehicle.h), and the configured wind and initial position
+/// against them: the wind by the Vehicle's own rule.
+void readLimits(ParameterReader& read, SimulatorConfig* c)
+{
+  read.read("limits/max_position", &c->limits.max_position);
+  read.read("limits/max_velocity", &c->limits.max_velocity);
+  read.read("limits/max_body_rate", &c->limits.max_body_rate);
+  read.read("limits/max_wind", &c->limits.max_wind);
+  read.read("limits/max_external_force", &c->limits.max_external_force);
+  read.read("limits/max_external_torque", &c->limits.max_external_torque);
+  const std::string wind = c->limits.windProblem(c->wind);
+  if (!wind.empty())
+    read.problem("wind", wind);
+  if (c->initial_position.norm() > c->limits.max_position)
+    read.problem("initial_position", "|initial_position| = " + formatNumber(c->initial_position.norm()) +
+                                         " m exceeds limits/max_position = " + formatNumber(c->limits.max_position) +
                                          " m");
+}
+}  // namespace
 
+std::vector<ConfigProblem> loadSimulatorConfig(const XmlRpc::XmlRpcValue& tree, const std::string& ns,
+                                               SimulatorConfig* config)
+{
+  std::vector<ConfigProblem> problems;
+  ParameterReader read(simulatorParameterTable(), tree, ns, &problems);
+  SimulatorConfig c;
+  readModel(read, &c.params);
+  const double physics_rate = readRates(read, &c);  // 0: not valid
+  readFrames(read, &c);
+  readInitialState(read, &c);
+  readStepping(read, &c);
+  readTime(read, physics_rate, &c);
+  readSensors(read, physics_rate, &c);
+  read.read("markers/enabled", &c.markers_enabled);
+  readRateUpToPhysics(read, "markers/rate", physics_rate, &c.markers_rate);
+  readLimits(read, &c);
   c.defaulted = read.defaulted();
   if (problems.empty())
     *config = c;

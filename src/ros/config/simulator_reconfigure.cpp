@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "quadcopter_sim/parameters.h"
+#include "quadcopter_sim/vehicle.h"
 
 namespace quadcopter_sim
 {
@@ -24,13 +25,9 @@ SimulatorKnobs checkSimulatorKnobs(const SimulatorKnobs& current, const Simulato
   }
   if (requested.wind != current.wind)
   {
-    std::string reason;
-    if (!requested.wind.allFinite())
-      reason = "must be finite [m/s] (got " + formatNumber(requested.wind.x()) + ", " +
-               formatNumber(requested.wind.y()) + ", " + formatNumber(requested.wind.z()) + ")";
-    else if (requested.wind.norm() > max_wind)
-      reason = "|wind| = " + formatNumber(requested.wind.norm()) +
-               " m/s exceeds limits/max_wind = " + formatNumber(max_wind) + " m/s";
+    VehicleLimits limits;
+    limits.max_wind = max_wind;
+    const std::string reason = limits.windProblem(requested.wind);
     if (!reason.empty())
     {
       problems->push_back({ withSlash(ns) + "wind", reason });

@@ -34,9 +34,9 @@ struct SimulatorKnobs
 };
 
 /// The knobs after a request: each one of `requested` that differs from `current`
-/// is checked (real_time_factor against the table, the wind finite and at most
-/// `max_wind`); a rejected one keeps its current value and gets a problem (keys
-/// resolved in `ns`).
+/// is checked (real_time_factor against the table, the wind by the Vehicle's rule,
+/// VehicleLimits::windProblem() with `max_wind`); a rejected one keeps its current
+/// value and gets a problem (keys resolved in `ns`).
 SimulatorKnobs checkSimulatorKnobs(const SimulatorKnobs& current, const SimulatorKnobs& requested, double max_wind,
                                    const std::string& ns, std::vector<ConfigProblem>* problems);
 
