@@ -126,6 +126,7 @@ add_library(${PROJECT_NAME}_ros
   # config/: parameter tables, loaders and validation, dynamic_reconfigure
   src/ros/config/controller_config.cpp
   src/ros/config/controller_reconfigure.cpp
+  src/ros/config/node_parameters.cpp
   src/ros/config/parameter_table.cpp
   src/ros/config/simulator_config.cpp
   src/ros/config/simulator_reconfigure.cpp

@@ -170,56 +170,65 @@ std::string resolveVehicleNamespace(const std::string& name, const std::string& 
   return resolved;
 }
 
+namespace
+{
+/// The private namespace: gains, limits, timeouts, landing, arming, the cmd_vel frame
+/// and vehicle_parameters (config/controller.yaml).
+void readControllerKeys(ParameterReader& read, ControllerConfig* c)
+{
+  for (const GainKey& gain : kGainKeys)
+    read.read(gain.key, &(c->gains.*gain.field));
+  for (const FlightKey& key : kFlightKeys)
+    read.read(key.key, &(c->flight.*key.field));
+  read.read("arm_on_first_setpoint", &c->flight.arm_on_first_setpoint);
+  std::string frame;
+  if (read.read("cmd_vel_frame", &frame))
+    c->cmd_vel_frame = frame == "world" ? VelocityFrame::kWorld : VelocityFrame::kBody;
+  read.read("vehicle_parameters", &c->vehicle_parameters);
+}
+
+/// The vehicle namespace: the keys of config/default.yaml that the controller needs
+/// (absent ones are Table 1, like the simulator's), and the core's checks of the
+/// values read (fields named as the keys; the other fields keep the defaults of
+/// Parameters and are not the controller's).
+void readVehicleKeys(ParameterReader& read, Parameters* v)
+{
+  read.read("gravity", &v->gravity);
+  read.read("mass", &v->mass);
+  read.read("arm_length", &v->arm_length);
+  read.read("thrust_coefficient", &v->thrust_coefficient);
+  read.read("torque_coefficient", &v->torque_coefficient);
+  read.read("inertia/xx", &v->inertia.x());
+  read.read("inertia/yy", &v->inertia.y());
+  read.read("inertia/zz", &v->inertia.z());
+  read.read("max_rotor_speed", &v->max_rotor_speed);
+  read.read("linear_drag/x", &v->linear_drag.x());
+  read.read("linear_drag/y", &v->linear_drag.y());
+  read.read("linear_drag/z", &v->linear_drag.z());
+  read.read("rotor_inertia", &v->rotor_inertia);
+  v->gyro_rotor_inertia = v->rotor_inertia;  // I_r defaults to I_M, as in the simulator
+  read.read("gyro_rotor_inertia", &v->gyro_rotor_inertia);
+  const std::set<std::string> vehicle_keys(std::begin(kVehicleKeys), std::end(kVehicleKeys));
+  for (const ParameterProblem& problem : v->validate())
+    if (vehicle_keys.count(problem.field) != 0)
+      read.problem(problem.field, problem.reason);
+}
+}  // namespace
+
 std::vector<ConfigProblem> loadControllerConfig(const XmlRpc::XmlRpcValue& private_tree, const std::string& private_ns,
                                                 const XmlRpc::XmlRpcValue& vehicle_tree, const std::string& vehicle_ns,
                                                 ControllerConfig* config)
 {
   std::vector<ConfigProblem> problems;
   ControllerConfig c;
-
-  // Private namespace: gains, limits and vehicle_parameters (config/controller.yaml).
   ParameterReader read(controllerParameterTable(), private_tree, private_ns, &problems);
-  for (const GainKey& gain : kGainKeys)
-    read.read(gain.key, &(c.gains.*gain.field));
-  for (const FlightKey& key : kFlightKeys)
-    read.read(key.key, &(c.flight.*key.field));
-  read.read("arm_on_first_setpoint", &c.flight.arm_on_first_setpoint);
-  std::string frame;
-  if (read.read("cmd_vel_frame", &frame))
-    c.cmd_vel_frame = frame == "world" ? VelocityFrame::kWorld : VelocityFrame::kBody;
-  read.read("vehicle_parameters", &c.vehicle_parameters);
-
-  // Vehicle namespace: the keys of config/default.yaml that the controller needs;
-  // absent ones are Table 1, like the simulator's.
+  readControllerKeys(read, &c);
   ParameterReader vehicle(controllerVehicleParameterTable(), vehicle_tree, vehicle_ns, &problems);
-  Parameters& v = c.vehicle;
-  vehicle.read("gravity", &v.gravity);
-  vehicle.read("mass", &v.mass);
-  vehicle.read("arm_length", &v.arm_length);
-  vehicle.read("thrust_coefficient", &v.thrust_coefficient);
-  vehicle.read("torque_coefficient", &v.torque_coefficient);
-  vehicle.read("inertia/xx", &v.inertia.x());
-  vehicle.read("inertia/yy", &v.inertia.y());
-  vehicle.read("inertia/zz", &v.inertia.z());
-  vehicle.read("max_rotor_speed", &v.max_rotor_speed);
-  vehicle.read("linear_drag/x", &v.linear_drag.x());
-  vehicle.read("linear_drag/y", &v.linear_drag.y());
-  vehicle.read("linear_drag/z", &v.linear_drag.z());
-  vehicle.read("rotor_inertia", &v.rotor_inertia);
-  v.gyro_rotor_inertia = v.rotor_inertia;  // I_r defaults to I_M, as in the simulator
-  vehicle.read("gyro_rotor_inertia", &v.gyro_rotor_inertia);
-
-  // The core's own checks, on the values that were read (fields named as the keys);
-  // the other fields keep the defaults of Parameters and are not the controller's.
-  const std::set<std::string> vehicle_keys(std::begin(kVehicleKeys), std::end(kVehicleKeys));
-  for (const ParameterProblem& problem : v.validate())
-    if (vehicle_keys.count(problem.field) != 0)
-      vehicle.problem(problem.field, problem.reason);
-  for (const ParameterProblem& problem : c.gains.validate(v.gravity))
+  readVehicleKeys(vehicle, &c.vehicle);
+  for (const ParameterProblem& problem : c.gains.validate(c.vehicle.gravity))
     read.problem(problem.field, problem.reason);
   for (const ParameterProblem& problem : c.flight.validate())
     read.problem(problem.field, problem.reason);
-
   c.defaulted = read.defaulted();
   c.vehicle_defaulted = vehicle.defaulted();
   if (problems.empty())

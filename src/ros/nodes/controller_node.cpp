@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <boost/make_shared.hpp>
 
+#include "quadcopter_sim/ros/config/node_parameters.h"
 #include "quadcopter_sim/ros/interface/conversions.h"
 #include "quadcopter_sim/rotation.h"
 
@@ -15,25 +16,24 @@ namespace ros_layer
 {
 namespace
 {
-ControllerConfig loadOrThrow(const ros::NodeHandle& nh, const ros::NodeHandle& private_nh)
+/// The private namespace's keys and those of the vehicle namespace they name
+/// (vehicle_parameters).
+ControllerConfig loadConfig(const ros::NodeHandle& nh, const ros::NodeHandle& private_nh)
 {
-  XmlRpc::XmlRpcValue private_tree;
-  if (!private_nh.getParam("", private_tree))
-    private_tree = XmlRpc::XmlRpcValue();  // nothing set: every key takes its default
-  const std::string vehicle_ns =
-      resolveVehicleNamespace(vehicleParametersName(private_tree), nh.getNamespace(), private_nh.getNamespace());
-  XmlRpc::XmlRpcValue vehicle_tree;
-  if (!ros::param::get(vehicle_ns, vehicle_tree))
-    vehicle_tree = XmlRpc::XmlRpcValue();
-  ControllerConfig config;
-  throwIfProblems(loadControllerConfig(private_tree, private_nh.getNamespace(), vehicle_tree, vehicle_ns, &config));
-  for (const std::string& key : unknownControllerKeys(private_tree, private_nh.getNamespace()))
-    ROS_WARN("quadcopter_sim controller: ignoring unknown parameter %s (a typo?)", key.c_str());
+  std::string vehicle_ns;
+  auto load = [&nh, &vehicle_ns](const XmlRpc::XmlRpcValue& tree, const std::string& ns, ControllerConfig* config)
+  {
+    vehicle_ns = resolveVehicleNamespace(vehicleParametersName(tree), nh.getNamespace(), ns);
+    return loadControllerConfig(tree, ns, parameterTree(vehicle_ns), vehicle_ns, config);
+  };
+  const NamedLog log("controller");
+  const ControllerConfig config =
+      loadOrThrow<ControllerConfig>(private_nh, load, unknownControllerKeys, log, "quadcopter_sim controller: ");
   if (config.vehicle_defaulted.size() == controllerVehicleParameterTable().specs().size())
-    ROS_WARN("quadcopter_sim controller: no vehicle parameters under %s, so the controller assumes Table 1 of the "
+    log.warn("quadcopter_sim controller: no vehicle parameters under %s, so the controller assumes Table 1 of the "
              "paper (set vehicle_parameters to the simulator's private namespace)",
              vehicle_ns.c_str());
-  ROS_INFO("quadcopter_sim controller: %s", describeControllerConfig(config, vehicle_ns).c_str());
+  log.info("quadcopter_sim controller: %s", describeControllerConfig(config, vehicle_ns).c_str());
   return config;
 }
 }  // namespace
@@ -41,7 +41,7 @@ ControllerConfig loadOrThrow(const ros::NodeHandle& nh, const ros::NodeHandle& p
 ControllerNode::ControllerNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_nh)
   : nh_(nh)
   , private_nh_(private_nh)
-  , config_(loadOrThrow(nh, private_nh))
+  , config_(loadConfig(nh, private_nh))
   , flight_(config_.vehicle, config_.gains, config_.flight)
 {
   command_pub_ = nh_.advertise<RotorSpeeds>("command/rotor_speeds", 10);

@@ -13,12 +13,7 @@ int main(int argc, char** argv)
     quadcopter_sim::ros_layer::ControllerNode node(nh, private_nh);
     ros::spin();
   }
-  catch (const quadcopter_sim::ros_layer::ControllerConfigError& e)
-  {
-    ROS_FATAL("quadcopter_sim controller: %s", e.what());
-    return 2;
-  }
-  catch (const std::exception& e)
+  catch (const std::exception& e)  // ParameterError when the configuration is invalid
   {
     ROS_FATAL("quadcopter_sim controller: %s", e.what());
     return 2;

@@ -5,6 +5,7 @@
 #include <utility>
 #include <vector>
 
+#include "quadcopter_sim/ros/config/node_parameters.h"
 #include "quadcopter_sim/ros/interface/conversions.h"
 #include "quadcopter_sim/ros/engine/pacer_factory.h"
 #include "quadcopter_sim/ros/sinks/ros_publisher_sink.h"
@@ -20,36 +21,19 @@ namespace
 /// Diagnostics every this many seconds of wall time unless ~diagnostic_period says
 /// otherwise.
 constexpr double kDefaultDiagnosticPeriod = 0.5;
-
-SimulatorConfig loadOrThrow(const ros::NodeHandle& private_nh, const NamedLog& log)
-{
-  XmlRpc::XmlRpcValue tree;
-  if (!private_nh.getParam("", tree))
-    tree = XmlRpc::XmlRpcValue();  // nothing set: every key takes its default
-  SimulatorConfig config;
-  throwIfProblems(loadSimulatorConfig(tree, private_nh.getNamespace(), &config));
-  // record/... is the node's own (loadRecordOptions).
-  const std::string record = private_nh.getNamespace() + "/record/";
-  for (const std::string& key : unknownKeys(tree, private_nh.getNamespace()))
-    if (key.compare(0, record.size(), record) != 0)
-      log.warn("ignoring unknown parameter %s (a typo?)", key.c_str());
-  log.info("%s", describeSimulatorConfig(config).c_str());
-  return config;
-}
-
 }  // namespace
 
 SimulatorNode::SimulatorNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_nh)
   : nh_(nh), private_nh_(private_nh)
 {
   const NamedLog log(nh_.getNamespace());
-  config_ = loadOrThrow(private_nh_, log);
+  config_ = loadOrThrow<SimulatorConfig>(private_nh_, loadSimulatorConfig, unknownKeys, log);
+  log.info("%s", describeSimulatorConfig(config_).c_str());
   record_ = loadRecordOptions(private_nh_, config_.odometry_sensor_enabled);
   double diagnostic_period = kDefaultDiagnosticPeriod;
   private_nh_.param("diagnostic_period", diagnostic_period, kDefaultDiagnosticPeriod);
   if (!(diagnostic_period > 0.0) || !std::isfinite(diagnostic_period))
-    throw ConfigError("invalid parameters (1):\n  " + private_nh_.resolveName("diagnostic_period") +
-                      ": must be finite and > 0 [s]");
+    throw ParameterError({ { private_nh_.resolveName("diagnostic_period"), "must be finite and > 0 [s]" } });
 
   const Pacing pacing = pacingOf(config_);
 
@@ -60,7 +44,7 @@ SimulatorNode::SimulatorNode(const ros::NodeHandle& nh, const ros::NodeHandle& p
   }
   catch (const std::invalid_argument& e)
   {
-    throw ConfigError(std::string("invalid configuration: ") + e.what());
+    throw ParameterError(std::string("invalid configuration: ") + e.what());
   }
   VehicleDescription description;
   description.ns = nh_.getNamespace();

@@ -17,7 +17,7 @@ int main(int argc, char** argv)
     ros::waitForShutdown();
     node.stop();
   }
-  catch (const quadcopter_sim::ros_layer::ConfigError& e)
+  catch (const quadcopter_sim::ros_layer::ParameterError& e)
   {
     ROS_FATAL("quadcopter_sim: %s", e.what());
     return 2;

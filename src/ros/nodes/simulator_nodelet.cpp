@@ -21,7 +21,7 @@ class SimulatorNodelet : public nodelet::Nodelet
       // physics on the node's own thread.
       node_ = std::make_unique<SimulatorNode>(getMTNodeHandle(), getMTPrivateNodeHandle());
     }
-    catch (const ConfigError& e)
+    catch (const ParameterError& e)
     {
       NODELET_FATAL("quadcopter_sim: %s", e.what());
       throw;

@@ -6,6 +6,7 @@
 #include <boost/make_shared.hpp>
 #include <std_msgs/UInt64.h>
 
+#include "quadcopter_sim/ros/config/node_parameters.h"
 #include "quadcopter_sim/ros/interface/conversions.h"
 #include "quadcopter_sim/ros/engine/external_clock_pacer.h"
 #include "quadcopter_sim/ros/engine/lockstep_pacer.h"
@@ -17,29 +18,11 @@ namespace quadcopter_sim
 {
 namespace ros_layer
 {
-namespace
-{
-SwarmConfig loadOrThrow(const ros::NodeHandle& private_nh)
-{
-  XmlRpc::XmlRpcValue tree;
-  if (!private_nh.getParam("", tree))
-    tree = XmlRpc::XmlRpcValue();
-  SwarmConfig config;
-  const std::vector<ConfigProblem> problems = loadSwarmConfig(tree, private_nh.getNamespace(), &config);
-  if (!problems.empty())
-    throw SwarmConfigError("invalid parameters (" + std::to_string(problems.size()) + "):\n" +
-                           formatConfigProblems(problems));
-  for (const std::string& key : unknownSwarmKeys(tree, private_nh.getNamespace()))
-    ROS_WARN_NAMED("swarm", "quadcopter_sim swarm: ignoring unknown parameter %s (a typo?)", key.c_str());
-  return config;
-}
-
-}  // namespace
-
 SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_nh)
   : nh_(nh)
   , private_nh_(private_nh)
-  , config_(loadOrThrow(private_nh))
+  , config_(loadOrThrow<SwarmConfig>(private_nh, loadSwarmConfig, unknownSwarmKeys, NamedLog("swarm"),
+                                     "quadcopter_sim swarm: "))
   , timing_(config_.vehicles.front().simulator)
   , setups_(toSwarmVehicleSetups(config_))
   , coupling_(setups_, config_.contacts)
@@ -72,7 +55,7 @@ SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_n
   }
   catch (const std::invalid_argument& error)
   {
-    throw SwarmConfigError(error.what());
+    throw ParameterError(error.what());
   }
   PublisherSinkOptions sink_options;
   sink_options.queue_size = timing_.output_queue_size;
@@ -85,15 +68,8 @@ SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_n
   engine_->addSink(sink_.get());
   if (!config_.record.path.empty())  // the own recording: every vehicle into one bag
   {
-    try
-    {
-      recording_ = std::make_unique<OwnRecording>(config_.record, private_nh_.resolveName("record/path"), handles,
-                                                  descriptions, private_nh_.resolveName("markers"), NamedLog("swarm"));
-    }
-    catch (const ParameterError& e)
-    {
-      throw SwarmConfigError(e.what());
-    }
+    recording_ = std::make_unique<OwnRecording>(config_.record, private_nh_.resolveName("record/path"), handles,
+                                                descriptions, private_nh_.resolveName("markers"), NamedLog("swarm"));
     engine_->addSink(recording_->sink());
   }
   engine_->setStepHook(this);

@@ -17,7 +17,7 @@ int main(int argc, char** argv)
     ros::waitForShutdown();
     node.stop();
   }
-  catch (const quadcopter_sim::ros_layer::SwarmConfigError& e)
+  catch (const quadcopter_sim::ros_layer::ParameterError& e)
   {
     ROS_FATAL("quadcopter_sim swarm: %s", e.what());
     return 2;

@@ -55,8 +55,7 @@ int main(int argc, char** argv)
     const auto problems = loadSimulatorConfig(tree, resolved, &config);
     if (!problems.empty())
     {
-      std::cerr << "quadcopter_sim_offline: invalid parameters (" << problems.size() << "):\n"
-                << formatConfigProblems(problems);
+      std::cerr << "quadcopter_sim_offline: " << ParameterError(problems).what();
       return 2;
     }
     ros::Time::init();

@@ -87,7 +87,7 @@ int main(int argc, char** argv)
     const auto problems = loadSwarmConfig(tree, resolved, &config);
     if (!problems.empty())
     {
-      std::cerr << kName << ": invalid parameters (" << problems.size() << "):\n" << formatConfigProblems(problems);
+      std::cerr << kName << ": " << ParameterError(problems).what();
       return 2;
     }
     for (const std::string& key : unknownSwarmKeys(tree, resolved))

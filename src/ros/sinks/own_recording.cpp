@@ -5,6 +5,7 @@
 
 #include <rosbag/exceptions.h>
 
+#include "quadcopter_sim/ros/config/node_parameters.h"
 #include "quadcopter_sim/ros/sinks/bag_sink.h"
 #include "quadcopter_sim/ros/sinks/bag_writer.h"
 
@@ -128,9 +129,7 @@ std::vector<ConfigProblem> loadRecordOptions(const XmlRpc::XmlRpcValue& tree, co
 
 RecordOptions loadRecordOptions(const ros::NodeHandle& private_nh, bool odometry_sensor)
 {
-  XmlRpc::XmlRpcValue tree;
-  if (!private_nh.getParam("", tree))
-    tree = XmlRpc::XmlRpcValue();
+  const XmlRpc::XmlRpcValue tree = parameterTree(private_nh.getNamespace());
   RecordOptions record;
   throwIfProblems(loadRecordOptions(tree, private_nh.getNamespace(), odometry_sensor, &record));
   return record;

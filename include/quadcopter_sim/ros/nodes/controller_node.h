@@ -39,16 +39,13 @@ namespace quadcopter_sim
 {
 namespace ros_layer
 {
-/// Thrown by the constructor when the configuration is invalid; what() lists every
-/// bad key by its resolved name. The package's one parameter exception.
-using ControllerConfigError = ParameterError;
-
 class ControllerNode
 {
  public:
   /// Reads the configuration (private namespace and vehicle namespace), subscribes
   /// to `odom` and `setpoint`, advertises `command/rotor_speeds`, all in `nh`'s
-  /// namespace. Throws ControllerConfigError when the configuration is invalid.
+  /// namespace. Throws ParameterError when the configuration is invalid: what() lists
+  /// every bad key by its resolved name.
   ControllerNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_nh);
 
   const ControllerConfig& config() const { return config_; }

@@ -32,10 +32,6 @@ class RosPublisherSink;
 class SimulatorDiagnostics;
 class SimulatorServices;
 
-/// Thrown by the constructor when the configuration is invalid; what() lists
-/// every bad key by its resolved name (the parameter toolkit's one exception).
-using ConfigError = ParameterError;
-
 /// Counters of what the node did, for diagnostics and tests.
 struct NodeStatistics
 {
@@ -53,7 +49,8 @@ class SimulatorNode
 {
  public:
   /// Reads the configuration from `private_nh` and advertises on `nh`.
-  /// Throws ConfigError when the configuration is invalid.
+  /// Throws ParameterError when the configuration is invalid: what() lists every bad
+  /// key by its resolved name.
   SimulatorNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_nh);
   ~SimulatorNode();
 

@@ -46,19 +46,12 @@ namespace quadcopter_sim
 {
 namespace ros_layer
 {
-/// Thrown by the constructor when the configuration is invalid; what() lists every
-/// bad key by its resolved name, with the vehicle it belongs to.
-class SwarmConfigError : public std::runtime_error
-{
- public:
-  using std::runtime_error::runtime_error;
-};
-
 class SwarmNode : private StepHook
 {
  public:
   /// Reads the configuration from `private_nh` (loadSwarmConfig) and advertises each
-  /// vehicle under `nh`/<name>. Throws SwarmConfigError when it is invalid.
+  /// vehicle under `nh`/<name>. Throws ParameterError when it is invalid: what() lists
+  /// every bad key by its resolved name, with the vehicle it belongs to.
   SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_nh);
   ~SwarmNode() override;
   SwarmNode(const SwarmNode&) = delete;
