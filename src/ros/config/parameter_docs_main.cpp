@@ -3,7 +3,8 @@
 // begin -->" ... "end -->" and the same for the controller), so the documented
 // defaults are the ones the nodes use. test_parameter_table checks the README.
 //   quadcopter_sim_parameter_docs README.md           rewrites the file
-//   quadcopter_sim_parameter_docs --print simulator   prints one table
+//   quadcopter_sim_parameter_docs --print simulator   prints one table (simulator,
+//                                                     controller or swarm)
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -14,7 +15,9 @@
 namespace
 {
 using quadcopter_sim::ros_layer::controllerParameterTable;
+using quadcopter_sim::ros_layer::ParameterTable;
 using quadcopter_sim::ros_layer::simulatorParameterTable;
+using quadcopter_sim::ros_layer::swarmParameterTable;
 
 bool replaceBetween(std::string* text, const std::string& name, const std::string& content)
 {
@@ -37,17 +40,21 @@ int main(int argc, char** argv)
   if (argc == 3 && std::string(argv[1]) == "--print")
   {
     const std::string which = argv[2];
-    if (which != "simulator" && which != "controller")
+    const ParameterTable* table = which == "simulator"    ? &simulatorParameterTable()
+                                  : which == "controller" ? &controllerParameterTable()
+                                  : which == "swarm"      ? &swarmParameterTable()
+                                                          : nullptr;
+    if (table == nullptr)
     {
-      std::cerr << "--print simulator|controller\n";
+      std::cerr << "--print simulator|controller|swarm\n";
       return 1;
     }
-    std::cout << (which == "simulator" ? simulatorParameterTable() : controllerParameterTable()).markdown();
+    std::cout << table->markdown();
     return 0;
   }
   if (argc != 2)
   {
-    std::cerr << "usage: " << argv[0] << " README.md | --print simulator|controller\n";
+    std::cerr << "usage: " << argv[0] << " README.md | --print simulator|controller|swarm\n";
     return 1;
   }
   std::ifstream in(argv[1]);
