@@ -135,6 +135,7 @@ add_library(${PROJECT_NAME}_ros
   src/ros/engine/external_clock_pacer.cpp
   src/ros/engine/lockstep_pacer.cpp
   src/ros/engine/pacer_factory.cpp
+  src/ros/engine/swarm_step_hook.cpp
   src/ros/engine/wall_clock_pacer.cpp
   # interface/: the rules every front end shares: message decoding, services, diagnostics
   src/ros/interface/conversions.cpp
@@ -142,6 +143,7 @@ add_library(${PROJECT_NAME}_ros
   src/ros/interface/simulator_diagnostics.cpp
   src/ros/interface/simulator_services.cpp
   src/ros/interface/swarm_inputs.cpp
+  src/ros/interface/vehicle_description.cpp
   # nodes/: the front ends: simulator, swarm and controller nodes
   src/ros/nodes/controller_node.cpp
   src/ros/nodes/simulator_node.cpp
@@ -278,6 +280,7 @@ if(CATKIN_ENABLE_TESTING)
     test/ros/test_offline_units.cpp
     test/ros/test_swarm_config.cpp
     test/ros/test_threaded_sink.cpp
+    test/ros/test_vehicle_description.cpp
   )
   target_compile_definitions(test_ros_units PRIVATE QUADCOPTER_SIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(test_ros_units ${PROJECT_NAME}_offline ${PROJECT_NAME}_ros ${catkin_LIBRARIES})

@@ -10,6 +10,7 @@
 #include "quadcopter_sim/ros/sinks/ros_publisher_sink.h"
 #include "quadcopter_sim/ros/interface/simulator_diagnostics.h"
 #include "quadcopter_sim/ros/interface/simulator_services.h"
+#include "quadcopter_sim/ros/interface/vehicle_description.h"
 
 namespace quadcopter_sim
 {
@@ -62,12 +63,7 @@ SimulatorNode::SimulatorNode(const ros::NodeHandle& nh, const ros::NodeHandle& p
   {
     throw ConfigError(std::string("invalid configuration: ") + e.what());
   }
-  VehicleDescription description;
-  description.ns = nh_.getNamespace();
-  description.world_frame = config_.world_frame;
-  description.base_frame = config_.base_frame;
-  description.marker_ns = nh_.getNamespace();
-  description.params = config_.params;
+  const VehicleDescription description = describeVehicle(config_, nh_.getNamespace());
   EngineOptions options;
   options.clock = config_.publish_clock;
   options.clock_rate = config_.clock_rate;
@@ -123,12 +119,7 @@ SimulatorNode::SimulatorNode(const ros::NodeHandle& nh, const ros::NodeHandle& p
                                       [this](bool enabled) { return setNoiseEnabled(enabled); },
                                       [this](bool enabled) { return setMarkersEnabled(enabled); } });
 
-  engine_->log(0).info(
-      "%s/%s at %g Hz; odom %g Hz, imu %g Hz, tf %g Hz; %s%s; hover speed %.3f rad/s; frames %s -> %s%s%s",
-      toString(config_.options.model), toString(config_.options.integrator), config_.physics_rate, config_.odom_rate,
-      config_.imu_rate, config_.tf_rate, pacer_->description(), config_.publish_clock ? ", publishing /clock" : "",
-      config_.params.hoverRotorSpeed(), config_.world_frame.c_str(), config_.base_frame.c_str(),
-      record_.path.empty() ? "" : "; recording to ", record_.path.c_str());
+  engine_->log(0).info("%s", startupLine(config_, pacer_->description(), record_.path).c_str());
 }
 
 SimulatorNode::~SimulatorNode()

@@ -11,6 +11,7 @@
 #include "quadcopter_sim/ros/engine/lockstep_pacer.h"
 #include "quadcopter_sim/ros/engine/pacer_factory.h"
 #include "quadcopter_sim/ros/interface/swarm_inputs.h"
+#include "quadcopter_sim/ros/interface/vehicle_description.h"
 #include "quadcopter_sim/ros/engine/wall_clock_pacer.h"
 
 namespace quadcopter_sim
@@ -52,13 +53,7 @@ SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_n
   {
     const SwarmVehicleConfig& v = config_.vehicles[i];
     handles.emplace_back(nh_, v.name);
-    VehicleDescription d;
-    d.ns = handles.back().getNamespace();
-    d.world_frame = v.simulator.world_frame;
-    d.base_frame = setups_[i].vehicle.base_frame;
-    d.marker_ns = v.name;
-    d.params = v.simulator.params;
-    descriptions.push_back(d);
+    descriptions.push_back(describeSwarmVehicle(v, handles.back().getNamespace()));
     odometry_sensor = odometry_sensor || v.simulator.odometry_sensor_enabled;
   }
   EngineOptions options;
@@ -96,7 +91,14 @@ SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_n
     }
     engine_->addSink(recording_->sink());
   }
-  engine_->setStepHook(this);
+  hook_ = std::make_unique<SwarmStepHook>(&coupling_, engine_.get());
+  hook_->onContacts(
+      [this](std::uint64_t contacts)
+      {
+        auto message = boost::make_shared<std_msgs::UInt64>();
+        message->data = contacts;
+        contacts_pub_.publish(message);
+      });
 
   pacer_ = makePacer(timing_, nh_, engine_.get());
   // Lockstep: the vehicles flown by their in-process controllers have their command
@@ -191,14 +193,7 @@ SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_n
   diagnostics_timer_ =
       nh_.createWallTimer(ros::WallDuration(0.5), [this](const ros::WallTimerEvent&) { diagnostics_->force_update(); });
 
-  std::size_t controlled = 0;
-  for (const SwarmVehicleConfig& v : config_.vehicles)
-    controlled += v.controller_enabled ? 1 : 0;
-  ROS_INFO_NAMED("swarm",
-                 "quadcopter_sim swarm: %zu vehicles (of a fleet of %zu; %zu with in-process controllers), physics "
-                 "%g Hz, %s, contacts %s",
-                 config_.vehicles.size(), config_.fleet_size, controlled, timing_.physics_rate, pacer_->description(),
-                 config_.contacts.enabled ? toString(config_.contacts.response) : "off");
+  ROS_INFO_NAMED("swarm", "quadcopter_sim swarm: %s", startupLine(config_, pacer_->description()).c_str());
 }
 
 SwarmNode::~SwarmNode()
@@ -217,31 +212,6 @@ void SwarmNode::stop()
     engine_->stop();
   if (recording_)
     recording_->close();
-}
-
-// ---------------------------------------------------------------------------
-// Around each step, on the physics thread.
-
-void SwarmNode::beforeStep(std::vector<Vehicle>& vehicles)
-{
-  coupling_.beforeStep(vehicles);
-  // The controllers' state changes of this step (timeouts -> hold -> land, landed).
-  for (std::size_t i = 0; i < coupling_.size(); ++i)
-    if (has_controller_[i])
-      for (const std::string& event : coupling_.takeEvents(i))
-        engine_->log(i).info("controller: %s", event.c_str());
-}
-
-void SwarmNode::afterStep(std::vector<Vehicle>& vehicles)
-{
-  coupling_.afterStep(vehicles);
-  if (coupling_.contactCount() != published_contacts_)
-  {
-    published_contacts_ = coupling_.contactCount();
-    auto message = boost::make_shared<std_msgs::UInt64>();
-    message->data = published_contacts_;
-    contacts_pub_.publish(message);
-  }
 }
 
 // ---------------------------------------------------------------------------
@@ -264,22 +234,12 @@ void SwarmNode::onWrench(std::size_t vehicle, const geometry_msgs::WrenchStamped
 
 void SwarmNode::disturbance(std::size_t vehicle, SwarmTopic topic, DisturbanceInput input)
 {
-  engine_->post(
-      [this, vehicle, topic, input = std::move(input)](Engine& engine)
-      {
-        if (runDisturbance(engine.vehicle(vehicle), engine.log(vehicle), topic, input).applied())
-          ++applied_disturbances_;
-      },
-      false, vehicle);
+  hook_->postDisturbance(vehicle, topic, std::move(input));
 }
 
 void SwarmNode::controllerInput(std::size_t vehicle, SwarmTopic topic, ControllerInput input)
 {
-  // Taken on the physics thread, at the step the pacer stamps (the simulated time of
-  // the controller's input is the vehicle's at that step).
-  engine_->post([this, vehicle, topic, input = std::move(input)](Engine& engine)
-                { runControllerInput(coupling_, engine.log(vehicle), vehicle, topic, input); },
-                false, vehicle);
+  hook_->postControllerInput(vehicle, topic, std::move(input));
 }
 
 void SwarmNode::onSetpoint(std::size_t vehicle, const geometry_msgs::PoseStamped::ConstPtr& message)
@@ -424,7 +384,7 @@ void SwarmNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status)
           r.steps = engine.steps();
           r.paused = engine.paused();
           r.schedule_resets = engine.counters().schedule_resets;
-          r.applied_disturbances = applied_disturbances_;
+          r.applied_disturbances = hook_->appliedDisturbances();
           r.contacts = coupling_.contactCount();
           r.crashes = coupling_.crashCount();
           r.pushes = coupling_.pushCount();

@@ -1,6 +1,7 @@
 #include "quadcopter_sim/ros/offline/offline.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -23,6 +24,9 @@
 #include "quadcopter_sim/ros/sinks/bag_writer.h"
 #include "quadcopter_sim/ros/interface/conversions.h"
 #include "quadcopter_sim/ros/engine/engine.h"
+#include "quadcopter_sim/ros/engine/pacer.h"
+#include "quadcopter_sim/ros/engine/swarm_step_hook.h"
+#include "quadcopter_sim/ros/interface/vehicle_description.h"
 #include "quadcopter_sim/output_schedule.h"
 #include "quadcopter_sim/ros/interface/swarm_inputs.h"
 #include "quadcopter_sim/rotation.h"
@@ -126,17 +130,39 @@ std::uint64_t batchSteps(std::size_t vehicles)
   return std::max<std::uint64_t>(1, (std::uint64_t { 1 } << 16) / std::max<std::size_t>(1, vehicles));
 }
 
-/// Runs `engine` (origin set, sinks added) for `steps` steps from its start: every
-/// input of `inputs` (ordered by stamp) handed to `push(input, step)` at the first
-/// step that starts at or after its stamp (one before the origin: step 0; one at or
-/// after the end: never). Of several inputs of one vehicle at one step, the last one
-/// wins, as in the node, where each arrival replaces the command. The inputs are
-/// queued a batch of steps ahead only, so a long run does not hold them all in the
-/// queue. Finishes the sinks.
-template <class Input, class Push>
-void runEngine(Engine& engine, const std::vector<Input>& inputs, std::uint64_t steps, const OfflineOptions& options,
-               Push push)
+/// The offline tool's pacer: no physics thread (runEngine() steps the engine as fast
+/// as it goes); it stamps every input with the step runEngine() names for it. So the
+/// offline inputs enter the engine as the nodes' do, through Engine::submitCommand()
+/// and Engine::post().
+class SchedulePacer : public Pacer
 {
+ public:
+  const char* description() const override { return "offline, as fast as it goes"; }
+  void run(Engine&, const std::atomic<bool>&) override
+  {
+    throw std::logic_error("the offline engine runs no physics thread");
+  }
+  std::uint64_t stamp(const EngineInput&, std::uint64_t) override { return step_; }
+  /// The step at which the inputs submitted from now on take effect.
+  void setStep(std::uint64_t step) { step_ = step; }
+
+ private:
+  std::uint64_t step_ = 0;
+};
+
+/// Runs `engine` (origin set, sinks added) for `steps` steps from its start: every
+/// input of `inputs` (ordered by stamp) handed to `submit(input)` for the first step
+/// that starts at or after its stamp (one before the origin: step 0; one at or after
+/// the end: never). Of several inputs of one vehicle at one step, the last one wins,
+/// as in the node, where each arrival replaces the command. The inputs are queued a
+/// batch of steps ahead only, so a long run does not hold them all in the queue.
+/// Finishes the sinks.
+template <class Input, class Submit>
+void runEngine(Engine& engine, const std::vector<Input>& inputs, std::uint64_t steps, const OfflineOptions& options,
+               Submit submit)
+{
+  SchedulePacer pacer;
+  engine.setPacer(&pacer);
   const double dt = engine.timeStep();
   const ros::Time origin = engine.origin();
   const std::uint64_t chunk = batchSteps(engine.size());
@@ -152,23 +178,16 @@ void runEngine(Engine& engine, const std::vector<Input>& inputs, std::uint64_t s
         ++n;
       if (n >= end)
         break;  // a later batch (or after the end of the run)
-      push(inputs[next], n);
+      pacer.setStep(n);
+      submit(inputs[next]);
     }
     engine.advance(end);
     done = end;
     if (options.progress)
       options.progress(done, steps);
   }
+  engine.setPacer(nullptr);
   engine.finishSinks();
-}
-
-void queueCommand(Engine& engine, std::size_t vehicle, const Eigen::Vector4d& command, std::uint64_t step)
-{
-  EngineInput input;
-  input.kind = EngineInput::Kind::kCommand;
-  input.vehicle = vehicle;
-  input.command = command;
-  engine.queue().push(std::move(input), [step](const EngineInput&, std::uint64_t) { return step; }, false);
 }
 
 std::uint64_t stepsOf(const OfflineOptions& options, double dt)
@@ -192,83 +211,46 @@ void addCommandCounters(const Engine& engine, FromOutside from_outside, OfflineS
   }
 }
 
-// --- one vehicle ------------------------------------------------------------------
-
-std::vector<VehicleDescription> descriptions(const SimulatorConfig& config, const OfflineOptions& options)
+/// Runs `simulate(sink)` with a bag sink of `vehicles` writing into `output`: the bag
+/// given, or the file output.path() opened with the writer of options.writer and
+/// closed after the run.
+template <class Simulate>
+OfflineSummary intoBag(const OfflineOutput& output, const std::vector<VehicleDescription>& vehicles,
+                       const OfflineOptions& options, Simulate simulate)
 {
-  VehicleDescription d;
-  d.ns = options.ns.empty() ? "" : "/" + options.ns;
-  d.world_frame = config.world_frame;
-  d.base_frame = config.base_frame;
-  d.marker_ns = d.ns;
-  d.params = config.params;
-  return { d };
-}
-
-BagSinkOptions sinkOptions(const std::vector<VehicleDescription>& vehicles, const OfflineOptions& options)
-{
-  BagSinkOptions sink;
+  BagSinkOptions sink_options;
   for (const VehicleDescription& d : vehicles)
-    sink.vehicles.push_back(VehicleBagTopics::under(d.ns));
-  sink.streams.markers = false;
-  sink.writer_thread = options.writer_thread;
-  return sink;
-}
-
-OfflineSummary simulate(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
-                        const OfflineOptions& options, BagSink* sink)
-{
-  // The engine of the node, with the bag sink and no pacer: as fast as it goes. No
-  // command watchdog (the commands are the schedule, as in lockstep).
-  std::vector<Vehicle> vehicles;
-  vehicles.emplace_back(vehicleConfig(config, true));
-  Engine engine(std::move(vehicles), descriptions(config, options), EngineOptions());
-  engine.addSink(sink);
-  engine.setOrigin(options.origin);
-  const std::uint64_t steps = stepsOf(options, engine.timeStep());
-  runEngine(engine, commands, steps, options, [&engine](const TimedCommand& command, std::uint64_t step)
-            { queueCommand(engine, 0, command.rotor_speeds, step); });
-  OfflineSummary summary;
-  summary.steps = steps;
-  summary.messages = sink->messages();
-  addCommandCounters(engine, [](std::size_t) { return true; }, &summary);
+    sink_options.vehicles.push_back(VehicleBagTopics::under(d.ns));
+  sink_options.streams.markers = false;
+  sink_options.writer_thread = options.writer_thread;
+  if (output.rosbag() != nullptr)
+  {
+    BagSink sink(output.rosbag(), sink_options, vehicles);
+    return simulate(&sink);
+  }
+  if (output.writer() != nullptr)
+  {
+    BagSink sink(output.writer(), sink_options, vehicles);
+    return simulate(&sink);
+  }
+  if (options.writer == OfflineOptions::Writer::kRosbag)
+  {
+    rosbag::Bag bag;
+    bag.open(output.path(), rosbag::bagmode::Write);
+    const OfflineSummary summary = intoBag(&bag, vehicles, options, simulate);
+    bag.close();
+    return summary;
+  }
+  BagWriter bag(output.path());
+  const OfflineSummary summary = intoBag(&bag, vehicles, options, simulate);
+  bag.close();
   return summary;
 }
 
-// --- a swarm ------------------------------------------------------------------------
-
-/// The descriptions of the swarm node's vehicles: topics under /<ns>/<name>, frames
-/// <name>/<base_frame> in one tf tree, markers in the namespace <name>.
-std::vector<VehicleDescription> swarmDescriptions(const SwarmConfig& config, const OfflineOptions& options)
-{
-  std::vector<VehicleDescription> result;
-  for (const SwarmVehicleConfig& v : config.vehicles)
-  {
-    VehicleDescription d;
-    d.ns = swarmVehicleNamespace(options.ns, v.name);
-    d.world_frame = v.simulator.world_frame;
-    d.base_frame = swarmBaseFrame(v);
-    d.marker_ns = v.name;
-    d.params = v.simulator.params;
-    result.push_back(d);
-  }
-  return result;
-}
-
-/// The swarm's step hook: the coupling around every step.
-class CouplingHook : public StepHook
-{
- public:
-  explicit CouplingHook(SwarmCoupling* coupling) : coupling_(coupling) {}
-  void beforeStep(std::vector<Vehicle>& vehicles) override { coupling_->beforeStep(vehicles); }
-  void afterStep(std::vector<Vehicle>& vehicles) override { coupling_->afterStep(vehicles); }
-
- private:
-  SwarmCoupling* coupling_;
-};
-
+/// The swarm of `config` with its `vehicles`, written into `sink` (runSwarmOffline()).
 OfflineSummary simulateSwarm(const SwarmConfig& config, const std::vector<SwarmInput>& inputs,
-                             const OfflineOptions& options, BagSink* sink)
+                             const OfflineOptions& options, const std::vector<VehicleDescription>& vehicles,
+                             BagSink* sink)
 {
   for (const SwarmInput& input : inputs)
   {
@@ -283,32 +265,20 @@ OfflineSummary simulateSwarm(const SwarmConfig& config, const std::vector<SwarmI
   const std::vector<SwarmVehicleSetup> setups = toSwarmVehicleSetups(config, true);
   SwarmCoupling coupling(setups, config.contacts);
   const SwarmInputDecoder decoder(config, setups);
-  CouplingHook hook(&coupling);
-  Engine engine(makeVehicles(setups), swarmDescriptions(config, options), EngineOptions());
-  engine.setStepHook(&hook);
+  Engine engine(makeVehicles(setups), vehicles, EngineOptions());
+  SwarmStepHook hook(&coupling, &engine);  // the swarm node's
   engine.addSink(sink);
   engine.setOrigin(options.origin);
   const std::uint64_t steps = stepsOf(options, engine.timeStep());
-  OfflineSummary summary;
   runEngine(engine, inputs, steps, options,
-            [&engine, &coupling, &decoder, &summary](const SwarmInput& input, std::uint64_t step)
+            [&engine, &hook, &decoder](const SwarmInput& input)
             {
-              if (input.kind == SwarmInput::Kind::kCommand)
-              {
-                queueCommand(engine, input.vehicle, input.rotor_speeds, step);
-                return;
-              }
-              // As the swarm node applies a message: on the physics thread, at its step,
-              // with the same functions (swarm_inputs.h).
-              EngineInput call;
-              call.vehicle = input.vehicle;
+              // As the swarm node queues a message, with the same functions.
               const std::size_t vehicle = input.vehicle;
-              if (input.kind == SwarmInput::Kind::kDisturbance)
-                call.call = [&summary, vehicle, topic = input.topic, disturbance = input.disturbance](Engine& e)
-                {
-                  if (runDisturbance(e.vehicle(vehicle), e.log(vehicle), topic, disturbance).applied())
-                    ++summary.disturbances_applied;
-                };
+              if (input.kind == SwarmInput::Kind::kCommand)
+                engine.submitCommand(vehicle, input.rotor_speeds);
+              else if (input.kind == SwarmInput::Kind::kDisturbance)
+                hook.postDisturbance(vehicle, input.topic, input.disturbance);
               else
               {
                 ControllerInput controller = input.controller;
@@ -318,11 +288,10 @@ OfflineSummary simulateSwarm(const SwarmConfig& config, const std::vector<SwarmI
                   controller = decoder.setpoint(vehicle, input.setpoint);
                   topic = SwarmTopic::kSetpoint;
                 }
-                call.call = [&coupling, vehicle, topic, controller](Engine& e)
-                { runControllerInput(coupling, e.log(vehicle), vehicle, topic, controller); };
+                hook.postControllerInput(vehicle, topic, std::move(controller));
               }
-              engine.queue().push(std::move(call), [step](const EngineInput&, std::uint64_t) { return step; }, false);
             });
+  OfflineSummary summary;
   summary.steps = steps;
   summary.messages = sink->messages();
   summary.vehicles = engine.size();
@@ -331,6 +300,7 @@ OfflineSummary simulateSwarm(const SwarmConfig& config, const std::vector<SwarmI
   const auto position = static_cast<std::size_t>(CommandLevel::kPosition);
   summary.setpoints_applied = summary.controllers.accepted[position] + summary.controllers.clamped[position];
   summary.setpoints_rejected = summary.controllers.rejected[position];
+  summary.disturbances_applied = hook.appliedDisturbances();
   for (std::size_t i = 0; i < engine.size(); ++i)
     summary.disturbances_rejected += engine.vehicle(i).counters().rejected_disturbances;
   summary.contacts = coupling.contactCount();
@@ -339,56 +309,34 @@ OfflineSummary simulateSwarm(const SwarmConfig& config, const std::vector<SwarmI
   return summary;
 }
 
-/// Opens `path` with the writer of options.writer, runs `run(bag)` and closes it.
-template <class Run>
-OfflineSummary withBag(const OfflineOptions& options, const std::string& path, Run run)
-{
-  if (options.writer == OfflineOptions::Writer::kRosbag)
-  {
-    rosbag::Bag bag;
-    bag.open(path, rosbag::bagmode::Write);
-    const OfflineSummary summary = run(&bag);
-    bag.close();
-    return summary;
-  }
-  BagWriter bag(path);
-  const OfflineSummary summary = run(&bag);
-  bag.close();
-  return summary;
-}
-
 }  // namespace
 
 OfflineSummary runOffline(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
-                          const OfflineOptions& options, rosbag::Bag* bag)
+                          const OfflineOptions& options, const OfflineOutput& output)
 {
-  const std::vector<VehicleDescription> vehicles = descriptions(config, options);
-  BagSink sink(bag, sinkOptions(vehicles, options), vehicles);
-  return simulate(config, commands, options, &sink);
-}
-
-OfflineSummary runOffline(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
-                          const OfflineOptions& options, BagWriter* bag)
-{
-  const std::vector<VehicleDescription> vehicles = descriptions(config, options);
-  BagSink sink(bag, sinkOptions(vehicles, options), vehicles);
-  return simulate(config, commands, options, &sink);
-}
-
-OfflineSummary runOffline(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
-                          const OfflineOptions& options, const std::string& path)
-{
-  return withBag(options, path, [&](auto* bag) { return runOffline(config, commands, options, bag); });
-}
-
-std::string swarmVehicleNamespace(const std::string& ns, const std::string& name)
-{
-  std::string prefix = ns;
-  while (!prefix.empty() && prefix.back() == '/')
-    prefix.pop_back();
-  if (!prefix.empty() && prefix.front() != '/')
-    prefix = "/" + prefix;
-  return prefix + "/" + name;
+  const std::vector<VehicleDescription> vehicles {
+    describeVehicle(config, options.ns.empty() ? "" : "/" + options.ns)
+  };
+  return intoBag(output, vehicles, options,
+                 [&](BagSink* sink)
+                 {
+                   // The engine of the node, with the bag sink and no physics thread: as fast
+                   // as it goes. No command watchdog (the commands are the schedule, as in
+                   // lockstep).
+                   std::vector<Vehicle> one;
+                   one.emplace_back(vehicleConfig(config, true));
+                   Engine engine(std::move(one), vehicles, EngineOptions());
+                   engine.addSink(sink);
+                   engine.setOrigin(options.origin);
+                   const std::uint64_t steps = stepsOf(options, engine.timeStep());
+                   runEngine(engine, commands, steps, options, [&engine](const TimedCommand& command)
+                             { engine.submitCommand(0, command.rotor_speeds); });
+                   OfflineSummary summary;
+                   summary.steps = steps;
+                   summary.messages = sink->messages();
+                   addCommandCounters(engine, [](std::size_t) { return true; }, &summary);
+                   return summary;
+                 });
 }
 
 namespace
@@ -533,25 +481,13 @@ SwarmInputs readSwarmInputsFromBag(const std::string& path, const SwarmConfig& c
 }
 
 OfflineSummary runSwarmOffline(const SwarmConfig& config, const std::vector<SwarmInput>& inputs,
-                               const OfflineOptions& options, rosbag::Bag* bag)
+                               const OfflineOptions& options, const OfflineOutput& output)
 {
-  const std::vector<VehicleDescription> vehicles = swarmDescriptions(config, options);
-  BagSink sink(bag, sinkOptions(vehicles, options), vehicles);
-  return simulateSwarm(config, inputs, options, &sink);
-}
-
-OfflineSummary runSwarmOffline(const SwarmConfig& config, const std::vector<SwarmInput>& inputs,
-                               const OfflineOptions& options, BagWriter* bag)
-{
-  const std::vector<VehicleDescription> vehicles = swarmDescriptions(config, options);
-  BagSink sink(bag, sinkOptions(vehicles, options), vehicles);
-  return simulateSwarm(config, inputs, options, &sink);
-}
-
-OfflineSummary runSwarmOffline(const SwarmConfig& config, const std::vector<SwarmInput>& inputs,
-                               const OfflineOptions& options, const std::string& path)
-{
-  return withBag(options, path, [&](auto* bag) { return runSwarmOffline(config, inputs, options, bag); });
+  std::vector<VehicleDescription> vehicles;
+  for (const SwarmVehicleConfig& v : config.vehicles)
+    vehicles.push_back(describeSwarmVehicle(v, swarmVehicleNamespace(options.ns, v.name)));
+  return intoBag(output, vehicles, options,
+                 [&](BagSink* sink) { return simulateSwarm(config, inputs, options, vehicles, sink); });
 }
 
 }  // namespace ros_layer

@@ -15,6 +15,7 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include "quadcopter_sim/RotorSpeeds.h"
+#include "quadcopter_sim/ros/config/parameter_table.h"
 #include "quadcopter_sim/ros/sinks/bag_writer.h"
 #include "quadcopter_sim/ros/interface/conversions.h"
 #include "quadcopter_sim/ros/sinks/markers.h"
@@ -25,7 +26,7 @@ namespace ros_layer
 {
 VehicleBagTopics VehicleBagTopics::under(const std::string& ns)
 {
-  const std::string prefix = ns.empty() || ns.back() != '/' ? ns + "/" : ns;
+  const std::string prefix = withSlash(ns);
   return { prefix + "odom", prefix + "imu", prefix + "rotor_speeds", prefix + "odometry_sensor/odom" };
 }
 

@@ -1,7 +1,7 @@
 // The simulation engine of every front end: it owns the Vehicles (one for the node,
 // N for the swarm), the input queue and the output sinks, and steps the physics on
 // one thread. A pacer (pacer.h) decides when that thread steps: the wall clock, an
-// external /clock, lockstep; the offline tool steps it without one. After every step
+// external /clock, lockstep; the offline tool steps it itself. After every step
 // with an output due, the engine samples the vehicles and hands the outputs to each
 // sink (ROS publishers, a bag). Callbacks never touch a Vehicle: they queue inputs,
 // stamped with the step they take effect at, and only the physics thread applies
@@ -171,7 +171,7 @@ class Engine
   std::vector<Queue::Entry> takeHeldCommands(std::size_t vehicle);
   Queue& queue() { return queue_; }
   Pacer* pacer() const { return pacer_; }
-  /// Wires a pacer for stamping without a thread (tests, the offline tool: none).
+  /// Wires a pacer for stamping without a thread (tests, the offline tool's).
   void setPacer(Pacer* pacer) { pacer_ = pacer; }
   /// Finishes every sink (the bag's last chunk), rethrowing a sink's error.
   void finishSinks();

@@ -1,7 +1,7 @@
 // When the engine steps: the physics thread's loop. Three pacers, one per time mode
 // (docs/time.md): the wall clock x a real-time factor (also the /clock source), an
 // external /clock, and lockstep (a period advances when every vehicle has its command
-// for it). The offline tool uses none: it steps the engine as fast as it goes.
+// for it). The offline tool steps the engine itself (its pacer only stamps inputs).
 #pragma once
 
 #include <atomic>

@@ -7,8 +7,9 @@
 // flown by its in-process controller has the controller node's topics instead of
 // command/rotor_speeds: setpoint, cmd_vel, cmd_vel_stamped, attitude_target,
 // cmd_rotor_speeds, and the services controller/arm and controller/disarm. What the
-// swarm adds to the engine runs around each step (StepHook): the in-process
-// controllers and the contacts (the core's SwarmCoupling).
+// swarm adds to the engine runs around each step (SwarmStepHook, shared with the
+// swarm offline tool): the in-process controllers and the contacts (the core's
+// SwarmCoupling).
 //
 // Constructed from (node handle, private node handle), so the node's main() and the
 // nodelet wrap the same class. Callbacks only queue inputs.
@@ -37,6 +38,7 @@
 #include "quadcopter_sim/ros/engine/engine.h"
 #include "quadcopter_sim/ros/sinks/own_recording.h"
 #include "quadcopter_sim/ros/engine/pacer.h"
+#include "quadcopter_sim/ros/engine/swarm_step_hook.h"
 #include "quadcopter_sim/ros/sinks/ros_publisher_sink.h"
 #include "quadcopter_sim/ros/config/swarm_config.h"
 #include "quadcopter_sim/ros/interface/swarm_inputs.h"
@@ -54,13 +56,13 @@ class SwarmConfigError : public std::runtime_error
   using std::runtime_error::runtime_error;
 };
 
-class SwarmNode : private StepHook
+class SwarmNode
 {
  public:
   /// Reads the configuration from `private_nh` (loadSwarmConfig) and advertises each
   /// vehicle under `nh`/<name>. Throws SwarmConfigError when it is invalid.
   SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_nh);
-  ~SwarmNode() override;
+  ~SwarmNode();
   SwarmNode(const SwarmNode&) = delete;
   SwarmNode& operator=(const SwarmNode&) = delete;
 
@@ -70,10 +72,6 @@ class SwarmNode : private StepHook
   const SwarmConfig& config() const { return config_; }
 
  private:
-  // StepHook, on the physics thread.
-  void beforeStep(std::vector<Vehicle>& vehicles) override;
-  void afterStep(std::vector<Vehicle>& vehicles) override;
-
   void onCommand(std::size_t vehicle, const RotorSpeeds::ConstPtr& message);
   void onWind(std::size_t vehicle, const geometry_msgs::Vector3Stamped::ConstPtr& message);
   void onWrench(std::size_t vehicle, const geometry_msgs::WrenchStamped::ConstPtr& message);
@@ -104,6 +102,7 @@ class SwarmNode : private StepHook
   SwarmCoupling coupling_;  ///< physics thread only
   SwarmInputDecoder decoder_;  ///< messages into inputs (the swarm offline's too)
   std::unique_ptr<Engine> engine_;
+  std::unique_ptr<SwarmStepHook> hook_;  ///< coupling_ around every step; the inputs it takes
   std::unique_ptr<RosPublisherSink> sink_;
   std::unique_ptr<OwnRecording> recording_;  ///< record/path: every vehicle's outputs into one bag
   std::unique_ptr<Pacer> pacer_;
@@ -120,8 +119,6 @@ class SwarmNode : private StepHook
   ros::ServiceServer pause_srv_, unpause_srv_, reset_srv_;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::WallTimer diagnostics_timer_;
-  std::uint64_t published_contacts_ = 0;  ///< physics thread
-  std::uint64_t applied_disturbances_ = 0;  ///< wind and wrench messages applied (physics thread)
 };
 
 }  // namespace ros_layer

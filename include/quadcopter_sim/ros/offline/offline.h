@@ -5,16 +5,19 @@
 //
 // The same for a swarm: the inputs of every vehicle (rotor speeds; for the in-process
 // controllers every command level; wind and external wrenches) from one bag, the outputs of every vehicle into one
-// bag. Both are the engine (engine.h) with the bag sink and no pacer; the swarm adds
-// the swarm node's step hook (the core's SwarmCoupling: controllers and contacts). A
-// vehicle of an offline swarm writes the same messages as the single offline tool
-// given its configuration and commands.
+// bag. Both are the engine (engine.h) with the bag sink and no physics thread: the
+// tool steps it as fast as it goes, and its inputs enter the engine as the nodes'
+// do (Engine::submitCommand(), Engine::post()), each stamped with its step. The swarm
+// adds the swarm node's step hook (SwarmStepHook: the core's SwarmCoupling,
+// controllers and contacts). A vehicle of an offline swarm writes the same messages
+// as the single offline tool given its configuration and commands.
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <ros/time.h>
@@ -24,6 +27,7 @@
 #include "quadcopter_sim/ros/config/simulator_config.h"
 #include "quadcopter_sim/ros/config/swarm_config.h"
 #include "quadcopter_sim/ros/interface/swarm_inputs.h"
+#include "quadcopter_sim/ros/interface/vehicle_description.h"
 #include "quadcopter_sim/swarm.h"
 
 namespace rosbag
@@ -66,9 +70,9 @@ struct OfflineOptions
   /// bag's content is the same either way: same messages, same order, same record
   /// times.
   bool writer_thread = true;
-  /// Which bag writer runOffline(..., path) uses. Both write the same file (the same
-  /// bytes); BagWriter (include/quadcopter_sim/ros/sinks/bag_writer.h) is many times
-  /// faster, rosbag::Bag is there to compare with and as a fallback.
+  /// Which bag writer a run given a path (OfflineOutput) uses. Both write the same
+  /// file (the same bytes); BagWriter (include/quadcopter_sim/ros/sinks/bag_writer.h)
+  /// is many times faster, rosbag::Bag is there to compare with and as a fallback.
   enum class Writer
   {
     kBagWriter,
@@ -107,23 +111,38 @@ struct OfflineSummary
   std::uint64_t pushes = 0;
 };
 
+/// Where an offline run writes: a bag open for writing (rosbag::Bag, or the package's
+/// BagWriter, sinks/bag_writer.h) that nothing else uses until the run returns, or
+/// the path of a bag file, which the run opens with the writer of
+/// OfflineOptions::writer and closes; it throws rosbag::BagException when it cannot
+/// open or write it (e.g. a full disk). Made from the bag or the path itself.
+class OfflineOutput
+{
+ public:
+  OfflineOutput(rosbag::Bag* bag) : rosbag_(bag) {}            // NOLINT: implicit by design
+  OfflineOutput(BagWriter* bag) : writer_(bag) {}              // NOLINT
+  OfflineOutput(std::string path) : path_(std::move(path)) {}  // NOLINT
+  OfflineOutput(const char* path) : path_(path) {}             // NOLINT
+
+  rosbag::Bag* rosbag() const { return rosbag_; }
+  BagWriter* writer() const { return writer_; }
+  /// The file to open (when neither bag is given).
+  const std::string& path() const { return path_; }
+
+ private:
+  rosbag::Bag* rosbag_ = nullptr;
+  BagWriter* writer_ = nullptr;
+  std::string path_;
+};
+
 /// Simulates `duration` seconds from the configured initial state. A command with
 /// stamp s applies from the first physics step that starts at or after s (a
 /// command before the origin applies from the start). Writes every output due,
-/// stamped with simulated time + origin, into `bag` (record time = stamp), step by
-/// step in the order odom, imu, tf, rotor_speeds, odometry_sensor/odom. The bag must
-/// not be used by anyone else until this returns. An error writing the bag stops the
-/// run and is rethrown here.
+/// stamped with simulated time + origin, into `output` (record time = stamp), step by
+/// step in the order odom, imu, tf, rotor_speeds, odometry_sensor/odom. An error
+/// writing the bag stops the run and is rethrown here.
 OfflineSummary runOffline(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
-                          const OfflineOptions& options, rosbag::Bag* bag);
-OfflineSummary runOffline(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
-                          const OfflineOptions& options, BagWriter* bag);
-
-/// Opens the bag `path` for writing with the writer of options.writer, runs
-/// runOffline() into it and closes it. Throws rosbag::BagException (cannot open,
-/// cannot write, e.g. a full disk) and what runOffline() throws.
-OfflineSummary runOffline(const SimulatorConfig& config, const std::vector<TimedCommand>& commands,
-                          const OfflineOptions& options, const std::string& path);
+                          const OfflineOptions& options, const OfflineOutput& output);
 
 // --- a swarm ----------------------------------------------------------------------
 
@@ -170,10 +189,6 @@ struct SwarmInputs
   std::vector<std::string> unread_topics;
 };
 
-/// The namespace of the topics of vehicle `name` of a swarm in namespace `ns` ("" or
-/// "/" for the root): "/uav0", "/fleet/uav0".
-std::string swarmVehicleNamespace(const std::string& ns, const std::string& name);
-
 /// The inputs of the vehicles of `config` (a swarm in namespace `ns`) from one bag, on
 /// the topics the swarm node subscribes (SwarmTopic, takesTopic()): for a vehicle with
 /// an in-process controller <vehicle>/setpoint, cmd_vel, cmd_vel_stamped,
@@ -187,18 +202,14 @@ SwarmInputs readSwarmInputsFromBag(const std::string& path, const SwarmConfig& c
 /// Simulates the swarm of `config` for options.duration seconds from its initial
 /// states: every vehicle as runOffline() simulates one (no command watchdog; an input
 /// with stamp s from the first step that starts at or after s), with the in-process
-/// controllers and contacts of the swarm node between the steps. Writes every output
-/// due of every vehicle into `bag` under options.ns (one /tf message per tf period
-/// with every vehicle), in the bag sink's order (bag_sink.h). Throws
-/// std::invalid_argument for an input of a vehicle the swarm does not have or a
-/// kController / kDisturbance input without its function, and what the bag throws.
+/// controllers and contacts of the swarm node between the steps (its SwarmStepHook).
+/// Writes every output due of every vehicle into `output` (as runOffline) under
+/// options.ns (one /tf message per tf period with every vehicle), in the bag sink's
+/// order (bag_sink.h). Throws std::invalid_argument for an input of a vehicle the
+/// swarm does not have or a kController / kDisturbance input without its function,
+/// and what the bag throws.
 OfflineSummary runSwarmOffline(const SwarmConfig& config, const std::vector<SwarmInput>& inputs,
-                               const OfflineOptions& options, rosbag::Bag* bag);
-OfflineSummary runSwarmOffline(const SwarmConfig& config, const std::vector<SwarmInput>& inputs,
-                               const OfflineOptions& options, BagWriter* bag);
-/// Opens `path` with the writer of options.writer, runs, closes (as runOffline).
-OfflineSummary runSwarmOffline(const SwarmConfig& config, const std::vector<SwarmInput>& inputs,
-                               const OfflineOptions& options, const std::string& path);
+                               const OfflineOptions& options, const OfflineOutput& output);
 
 }  // namespace ros_layer
 }  // namespace quadcopter_sim
