@@ -122,5 +122,46 @@ OfflineSummary runWithProgress(const OfflineCommandLine& line, OfflineOptions op
   return summary;
 }
 
+int runTool(const std::string& name, int argc, char** argv, const po::options_description& options,
+            OfflineCommandLine* line, const std::function<void(const po::variables_map&)>& check,
+            const std::function<int()>& run)
+{
+  po::variables_map vm;
+  try
+  {
+    po::store(po::parse_command_line(argc, argv, options), vm);
+    if (vm.count("help"))
+    {
+      std::cout << options << std::endl;
+      return 0;
+    }
+    po::notify(vm);
+    check(vm);
+    checkCommonOptions(vm, line);
+  }
+  catch (const po::error& e)
+  {
+    std::cerr << name << ": " << e.what() << "\n\n" << options << std::endl;
+    return 2;
+  }
+  try
+  {
+    return run();
+  }
+  catch (const std::exception& e)
+  {
+    std::cerr << name << ": " << e.what() << std::endl;
+    return 1;
+  }
+}
+
+bool reportProblems(const std::string& name, const std::vector<ConfigProblem>& problems)
+{
+  if (problems.empty())
+    return false;
+  std::cerr << name << ": invalid parameters (" << problems.size() << "):\n" << formatConfigProblems(problems);
+  return true;
+}
+
 }  // namespace ros_layer
 }  // namespace quadcopter_sim

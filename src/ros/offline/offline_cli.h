@@ -1,7 +1,8 @@
 // What the two offline tools (quadcopter_sim_offline for one vehicle,
 // quadcopter_sim_swarm_offline for a swarm) share on the command line: the parameter
 // files or namespace, the bags, the run's time, the writer, the progress line on a
-// terminal and the timing of the summary. Not installed: the tools' own code.
+// terminal, the timing of the summary, and the frame of main() (help, errors and
+// exit statuses). Not installed: the tools' own code.
 #pragma once
 
 #include <cstdint>
@@ -13,6 +14,7 @@
 #include <ros/time.h>
 #include <xmlrpcpp/XmlRpcValue.h>
 
+#include "quadcopter_sim/ros/config/parameter_table.h"
 #include "quadcopter_sim/ros/offline/offline.h"
 
 namespace quadcopter_sim
@@ -60,6 +62,19 @@ OfflineOptions runOptions(const OfflineCommandLine& line, const ros::Time* first
 /// the run. `wall` is set to the run's wall time [s].
 OfflineSummary runWithProgress(const OfflineCommandLine& line, OfflineOptions options, double time_step,
                                const std::function<OfflineSummary(const OfflineOptions&)>& run, double* wall);
+
+/// The frame of both tools' main(): parses the command line with `options` (--help:
+/// prints them and returns 0), runs `check(vm)` for the tool's own options, then
+/// checkCommonOptions() (a bad command line, a po::error: the error and the options on
+/// stderr, returns 2); then returns what `run()` returns (a std::exception: "<name>:
+/// what" on stderr, returns 1).
+int runTool(const std::string& name, int argc, char** argv, const boost::program_options::options_description& options,
+            OfflineCommandLine* line, const std::function<void(const boost::program_options::variables_map&)>& check,
+            const std::function<int()>& run);
+
+/// Prints "<name>: invalid parameters (n):" and `problems` on stderr; true when there
+/// are any.
+bool reportProblems(const std::string& name, const std::vector<ConfigProblem>& problems);
 
 }  // namespace ros_layer
 }  // namespace quadcopter_sim

@@ -15,6 +15,39 @@
 namespace po = boost::program_options;
 using namespace quadcopter_sim::ros_layer;
 
+namespace
+{
+const char* const kName = "quadcopter_sim_offline";
+
+/// The run of a valid command line; its exit status.
+int simulate(int argc, char** argv, const OfflineCommandLine& line, const std::string& command_topic,
+             const std::string& csv)
+{
+  std::string resolved;
+  const XmlRpc::XmlRpcValue tree = loadParameterTree(line, argc, argv, kName, &resolved);
+  SimulatorConfig config;
+  if (reportProblems(kName, loadSimulatorConfig(tree, resolved, &config)))
+    return 2;
+  ros::Time::init();
+  const std::vector<TimedCommand> commands =
+      csv.empty() ? readCommandsFromBag(line.command_bag, command_topic) : readCommandsFromCsv(csv);
+
+  const OfflineOptions run = runOptions(line, commands.empty() ? nullptr : &commands.front().stamp,
+                                        commands.empty() ? nullptr : &commands.back().stamp, 1.0 / config.odom_rate);
+  double wall = 0.0;
+  const OfflineSummary summary = runWithProgress(
+      line, run, config.options.time_step,
+      [&](const OfflineOptions& o) { return runOffline(config, commands, o, line.output); },  // opens, writes, closes
+      &wall);
+  std::cout << kName << ": " << summary.steps << " steps (" << run.duration << " s simulated) in " << wall
+            << " s wall (" << (wall > 0 ? summary.steps / wall : 0.0) << " steps/s); " << summary.messages
+            << " messages written to " << line.output << "; commands: " << summary.commands_applied << " applied ("
+            << summary.commands_clamped << " clamped), " << summary.commands_rejected << " rejected" << std::endl;
+  return 0;
+}
+
+}  // namespace
+
 int main(int argc, char** argv)
 {
   po::options_description options(
@@ -27,60 +60,12 @@ int main(int argc, char** argv)
                         po::value(&command_topic)->default_value("/quadcopter/command/rotor_speeds"),
                         "topic of the commands in the bag")(
       "commands-csv", po::value(&csv), "CSV schedule: time [s], w1, w2, w3, w4 [rad/s] per line");
-  po::variables_map vm;
-  try
-  {
-    po::store(po::parse_command_line(argc, argv, options), vm);
-    if (vm.count("help"))
-    {
-      std::cout << options << std::endl;
-      return 0;
-    }
-    po::notify(vm);
-    if (line.command_bag.empty() == csv.empty())
-      throw po::error("give exactly one of --commands-bag and --commands-csv");
-    checkCommonOptions(vm, &line);
-  }
-  catch (const po::error& e)
-  {
-    std::cerr << "quadcopter_sim_offline: " << e.what() << "\n\n" << options << std::endl;
-    return 2;
-  }
-
-  try
-  {
-    std::string resolved;
-    const XmlRpc::XmlRpcValue tree = loadParameterTree(line, argc, argv, "quadcopter_sim_offline", &resolved);
-    SimulatorConfig config;
-    const auto problems = loadSimulatorConfig(tree, resolved, &config);
-    if (!problems.empty())
-    {
-      std::cerr << "quadcopter_sim_offline: invalid parameters (" << problems.size() << "):\n"
-                << formatConfigProblems(problems);
-      return 2;
-    }
-    ros::Time::init();
-    const std::vector<TimedCommand> commands =
-        csv.empty() ? readCommandsFromBag(line.command_bag, command_topic) : readCommandsFromCsv(csv);
-
-    const OfflineOptions run =
-        runOptions(line, commands.empty() ? nullptr : &commands.front().stamp,
-                   commands.empty() ? nullptr : &commands.back().stamp, 1.0 / config.odom_rate);
-    double wall = 0.0;
-    const OfflineSummary summary = runWithProgress(
-        line, run, config.options.time_step,
-        [&](const OfflineOptions& o) { return runOffline(config, commands, o, line.output); },  // opens, writes, closes
-        &wall);
-    std::cout << "quadcopter_sim_offline: " << summary.steps << " steps (" << run.duration << " s simulated) in "
-              << wall << " s wall (" << (wall > 0 ? summary.steps / wall : 0.0) << " steps/s); " << summary.messages
-              << " messages written to " << line.output << "; commands: " << summary.commands_applied
-              << " applied (" << summary.commands_clamped << " clamped), " << summary.commands_rejected
-              << " rejected" << std::endl;
-  }
-  catch (const std::exception& e)
-  {
-    std::cerr << "quadcopter_sim_offline: " << e.what() << std::endl;
-    return 1;
-  }
-  return 0;
+  return runTool(
+      kName, argc, argv, options, &line,
+      [&](const po::variables_map&)
+      {
+        if (line.command_bag.empty() == csv.empty())
+          throw po::error("give exactly one of --commands-bag and --commands-csv");
+      },
+      [&] { return simulate(argc, argv, line, command_topic, csv); });
 }

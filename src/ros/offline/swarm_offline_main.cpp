@@ -25,6 +25,8 @@ using quadcopter_sim::CommandLevel;
 
 namespace
 {
+const char* const kName = "quadcopter_sim_swarm_offline";
+
 /// The in-process controllers' inputs per command level, as the swarm node's
 /// diagnostics count them: "controller inputs: position 4 (1 rejected), ...".
 std::string controllerInputs(const OfflineSummary& s)
@@ -43,11 +45,57 @@ std::string controllerInputs(const OfflineSummary& s)
   return text.str();
 }
 
+/// The run of a valid command line; its exit status.
+int simulate(int argc, char** argv, const OfflineCommandLine& line)
+{
+  std::string resolved;
+  const XmlRpc::XmlRpcValue tree = loadParameterTree(line, argc, argv, kName, &resolved);
+  SwarmConfig config;
+  if (reportProblems(kName, loadSwarmConfig(tree, resolved, &config)))
+    return 2;
+  for (const std::string& key : unknownSwarmKeys(tree, resolved))
+    std::cerr << kName << ": ignoring unknown parameter " << key << " (a typo?)" << std::endl;
+  ros::Time::init();
+  const SwarmInputs inputs = readSwarmInputsFromBag(line.command_bag, config, line.ns);
+  if (inputs.inputs.empty())
+    std::cerr << kName << ": no inputs in " << line.command_bag << " for any vehicle (topics "
+              << swarmVehicleNamespace(line.ns, config.vehicles.front().name)
+              << "/command/rotor_speeds, /setpoint, /cmd_vel, ...)" << std::endl;
+  if (!inputs.unread_topics.empty())
+  {
+    std::cerr << kName << ": not reading " << inputs.unread_topics.size()
+              << " input topics of the bag that no vehicle of the swarm takes (see --namespace; a vehicle with an "
+                 "in-process controller does not read <name>/command/rotor_speeds, one without does not read "
+                 "the controller's topics):";
+    constexpr std::size_t kShown = 5;
+    for (std::size_t i = 0; i < inputs.unread_topics.size() && i < kShown; ++i)
+      std::cerr << " " << inputs.unread_topics[i];
+    std::cerr << (inputs.unread_topics.size() > kShown ? " ..." : "") << std::endl;
+  }
+  const SimulatorConfig& timing = config.vehicles.front().simulator;  // the time keys are the swarm's
+  const OfflineOptions run = runOptions(line, inputs.inputs.empty() ? nullptr : &inputs.inputs.front().stamp,
+                                        inputs.inputs.empty() ? nullptr : &inputs.inputs.back().stamp,
+                                        1.0 / timing.odom_rate);
+  double wall = 0.0;
+  const OfflineSummary s = runWithProgress(
+      line, run, timing.options.time_step,
+      [&](const OfflineOptions& o) { return runSwarmOffline(config, inputs.inputs, o, line.output); }, &wall);
+  const double vehicle_steps = static_cast<double>(s.steps) * static_cast<double>(s.vehicles);
+  std::cout << kName << ": " << s.vehicles << " vehicles, " << s.steps << " steps (" << run.duration
+            << " s simulated) in " << wall << " s wall (" << (wall > 0 ? s.steps / wall : 0.0) << " steps/s, "
+            << (wall > 0 ? vehicle_steps / wall : 0.0) << " vehicle-steps/s); " << s.messages
+            << " messages written to " << line.output << "; rotor commands: " << s.commands_applied << " applied ("
+            << s.commands_clamped << " clamped), " << s.commands_rejected << " rejected; " << controllerInputs(s)
+            << "; disturbances: " << s.disturbances_applied << " applied, " << s.disturbances_rejected
+            << " rejected; contacts: " << s.contacts << " (" << s.crashes << " crashes, " << s.pushes << " pushes)"
+            << std::endl;
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv)
 {
-  const char* const kName = "quadcopter_sim_swarm_offline";
   po::options_description options(
       "quadcopter_sim_swarm_offline: simulate a swarm from the inputs of its vehicles in one bag and write the "
       "outputs of every vehicle to one bag.\nOptions");
@@ -59,78 +107,12 @@ int main(int argc, char** argv)
                    "cmd_rotor_speeds; for every vehicle <namespace>/<name>/wind and external_wrench",
                    "namespace of the swarm (the swarm node's): the vehicles' topics are <namespace>/<name>/...; "
                    "default: the root");
-  po::variables_map vm;
-  try
-  {
-    po::store(po::parse_command_line(argc, argv, options), vm);
-    if (vm.count("help"))
-    {
-      std::cout << options << std::endl;
-      return 0;
-    }
-    po::notify(vm);
-    if (line.command_bag.empty())
-      throw po::error("give --commands-bag");
-    checkCommonOptions(vm, &line);
-  }
-  catch (const po::error& e)
-  {
-    std::cerr << kName << ": " << e.what() << "\n\n" << options << std::endl;
-    return 2;
-  }
-
-  try
-  {
-    std::string resolved;
-    const XmlRpc::XmlRpcValue tree = loadParameterTree(line, argc, argv, kName, &resolved);
-    SwarmConfig config;
-    const auto problems = loadSwarmConfig(tree, resolved, &config);
-    if (!problems.empty())
-    {
-      std::cerr << kName << ": invalid parameters (" << problems.size() << "):\n" << formatConfigProblems(problems);
-      return 2;
-    }
-    for (const std::string& key : unknownSwarmKeys(tree, resolved))
-      std::cerr << kName << ": ignoring unknown parameter " << key << " (a typo?)" << std::endl;
-    ros::Time::init();
-    const SwarmInputs inputs = readSwarmInputsFromBag(line.command_bag, config, line.ns);
-    if (inputs.inputs.empty())
-      std::cerr << kName << ": no inputs in " << line.command_bag << " for any vehicle (topics "
-                << swarmVehicleNamespace(line.ns, config.vehicles.front().name)
-                << "/command/rotor_speeds, /setpoint, /cmd_vel, ...)" << std::endl;
-    if (!inputs.unread_topics.empty())
-    {
-      std::cerr << kName << ": not reading " << inputs.unread_topics.size()
-                << " input topics of the bag that no vehicle of the swarm takes (see --namespace; a vehicle with an "
-                   "in-process controller does not read <name>/command/rotor_speeds, one without does not read "
-                   "the controller's topics):";
-      constexpr std::size_t kShown = 5;
-      for (std::size_t i = 0; i < inputs.unread_topics.size() && i < kShown; ++i)
-        std::cerr << " " << inputs.unread_topics[i];
-      std::cerr << (inputs.unread_topics.size() > kShown ? " ..." : "") << std::endl;
-    }
-    const SimulatorConfig& timing = config.vehicles.front().simulator;  // the time keys are the swarm's
-    const OfflineOptions run = runOptions(line, inputs.inputs.empty() ? nullptr : &inputs.inputs.front().stamp,
-                                          inputs.inputs.empty() ? nullptr : &inputs.inputs.back().stamp,
-                                          1.0 / timing.odom_rate);
-    double wall = 0.0;
-    const OfflineSummary s = runWithProgress(
-        line, run, timing.options.time_step,
-        [&](const OfflineOptions& o) { return runSwarmOffline(config, inputs.inputs, o, line.output); }, &wall);
-    const double vehicle_steps = static_cast<double>(s.steps) * static_cast<double>(s.vehicles);
-    std::cout << kName << ": " << s.vehicles << " vehicles, " << s.steps << " steps (" << run.duration
-              << " s simulated) in " << wall << " s wall (" << (wall > 0 ? s.steps / wall : 0.0) << " steps/s, "
-              << (wall > 0 ? vehicle_steps / wall : 0.0) << " vehicle-steps/s); " << s.messages
-              << " messages written to " << line.output << "; rotor commands: " << s.commands_applied << " applied ("
-              << s.commands_clamped << " clamped), " << s.commands_rejected << " rejected; " << controllerInputs(s)
-              << "; disturbances: " << s.disturbances_applied << " applied, " << s.disturbances_rejected
-              << " rejected; contacts: " << s.contacts << " (" << s.crashes << " crashes, " << s.pushes << " pushes)"
-              << std::endl;
-  }
-  catch (const std::exception& e)
-  {
-    std::cerr << kName << ": " << e.what() << std::endl;
-    return 1;
-  }
-  return 0;
+  return runTool(
+      kName, argc, argv, options, &line,
+      [&](const po::variables_map&)
+      {
+        if (line.command_bag.empty())
+          throw po::error("give --commands-bag");
+      },
+      [&] { return simulate(argc, argv, line); });
 }
