@@ -196,7 +196,7 @@ target_link_libraries(${PROJECT_NAME}_offline_tool ${PROJECT_NAME}_offline ${cat
 add_executable(${PROJECT_NAME}_swarm_offline src/ros/offline/swarm_offline_main.cpp)
 target_link_libraries(${PROJECT_NAME}_swarm_offline ${PROJECT_NAME}_offline ${catkin_LIBRARIES} ${Boost_LIBRARIES})
 
-# The README's parameter tables, written from the code's tables.
+# The parameter tables of docs/parameters.md, written from the code's tables.
 add_executable(${PROJECT_NAME}_parameter_docs src/ros/config/parameter_docs_main.cpp)
 target_link_libraries(${PROJECT_NAME}_parameter_docs ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
 
@@ -210,7 +210,7 @@ install(DIRECTORY include/${PROJECT_NAME}/
   DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION}
 )
 catkin_install_python(PROGRAMS scripts/manoeuvre.py scripts/mission.py scripts/plot_bag scripts/plot_swarm
-  scripts/swarm_demo.py
+  scripts/swarm_demo.py scripts/swarm_rviz
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
 install(DIRECTORY config launch rviz
@@ -372,9 +372,11 @@ if(CATKIN_ENABLE_TESTING)
     add_rostest(test/ros/swarm_${scenario}.test DEPENDENCIES ${PROJECT_NAME}_swarm ${PROJECT_NAME}_nodelets)
   endforeach()
   # The swarm's own recording (every vehicle in one bag, nothing lost at factor 100); the
-  # swarm demo's mission on 4 vehicles, and its top view from that recording.
+  # swarm demo's mission on 4 vehicles, and its top view from that recording; the rviz
+  # view framed on the launched swarm.
   add_rostest(test/ros/swarm_own_recording.test DEPENDENCIES ${PROJECT_NAME}_swarm)
   add_rostest(test/ros/swarm_demo.test DEPENDENCIES ${PROJECT_NAME}_swarm)
+  add_rostest(test/ros/swarm_rviz.test)
   # The nodelet build flies the same take-off.
   add_rostest(test/ros/nodelet_takeoff.test DEPENDENCIES ${PROJECT_NAME}_nodelets)
 endif()
