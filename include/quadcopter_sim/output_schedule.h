@@ -6,6 +6,7 @@
 
 #include <cmath>  // users of the schedule have long had std::floor etc. from here
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -135,6 +136,9 @@ class OutputSchedule
   /// is enabled. Computed per stream from its rate (no scan over the steps between),
   /// and equal to the first n > step with anyDue(n).
   std::uint64_t nextOutputStep(std::uint64_t step) const;
+  /// The same with the clock stream counted only at steps >= `clock_from` (a
+  /// ClockThrottle's next step; the maximum of std::uint64_t: never).
+  std::uint64_t nextOutputStep(std::uint64_t step, std::uint64_t clock_from) const;
 
  private:
   OutputRates rates_ { 1000.0, 100.0, 200.0, 100.0, 100.0, 100.0, 20.0, 1000.0, false, false, false };
@@ -144,6 +148,54 @@ class OutputSchedule
   /// physics_rate / rate: nextOutputStep()'s estimate without a division.
   double steps_per_output_[kOutputStreamCount] = { 10.0, 5.0, 10.0, 10.0, 10.0, 50.0, 1.0 };
   bool enabled_[kOutputStreamCount] = {};
+};
+
+/// /clock at a bounded rate of wall time (key clock_wall_rate), for a process that runs
+/// faster than real time: /clock is due at a step when the schedule has it due there
+/// (its period of simulated time has elapsed, OutputSchedule::isDue(kClock, step)) and
+/// the step's wall time is at least 1 / wall_rate after the wall time of the last
+/// /clock published. The other streams, the stamps and the steps are not affected: a
+/// /clock subscriber sees simulated time in coarser increments, never out of order.
+/// The wall time is injected (the wall-clock pacer gives each step's deadline on its
+/// schedule), so the rule is tested with made-up times. Without a bound (wall_rate 0)
+/// due() is the schedule's answer.
+class ClockThrottle
+{
+ public:
+  /// No bound.
+  ClockThrottle() = default;
+  /// At most `wall_rate` /clock messages per second of wall time [Hz]; 0 = no bound.
+  /// Throws std::invalid_argument, naming clock_wall_rate, for a negative or
+  /// non-finite rate.
+  explicit ClockThrottle(double wall_rate);
+
+  double wallRate() const { return wall_rate_; }
+  bool bounded() const { return wall_rate_ > 0.0; }
+  /// The smallest gap of wall time between two /clock messages, 1 / wall_rate [s]
+  /// (0 without a bound).
+  double gap() const { return gap_; }
+
+  /// True when /clock is due at a step the schedule has it due at (`scheduled`) whose
+  /// wall time is `wall_time` [s]: `scheduled`, and no bound, or nothing published
+  /// yet, or wall_time >= nextTime().
+  bool due(bool scheduled, double wall_time) const { return scheduled && wall_time >= next_time_; }
+  /// due() for `step` of `schedule` (which has the clock stream, or nothing is due).
+  bool due(const OutputSchedule& schedule, std::uint64_t step, double wall_time) const
+  {
+    return due(schedule.isDue(OutputStream::kClock, step), wall_time);
+  }
+  /// /clock was published at `wall_time` [s].
+  void published(double wall_time);
+  /// The earliest wall time at which the next /clock is due [s]: the last publication
+  /// + gap(), less a rounding allowance (deadlines far from the clock's origin differ
+  /// by a few ulps from their exact spacing); minus infinity without a bound or
+  /// before the first publication.
+  double nextTime() const { return next_time_; }
+
+ private:
+  double wall_rate_ = 0.0;
+  double gap_ = 0.0;
+  double next_time_ = -std::numeric_limits<double>::infinity();
 };
 
 }  // namespace quadcopter_sim

@@ -111,6 +111,11 @@ class WallClockSchedule
   /// none after it has. Reads the clock; changes nothing.
   std::uint64_t lastPassedStep(std::uint64_t current_step) const;
 
+  /// The first step after `current_step` whose deadline is at or after `time` [s of the
+  /// clock] (current_step + 1 when that one's is): where a stream throttled in clock
+  /// time (ClockThrottle::nextTime()) is due again. Does not read the clock.
+  std::uint64_t firstStepAtOrAfter(double time, std::uint64_t current_step) const;
+
   /// What arrive() found.
   struct Arrival
   {

@@ -158,13 +158,48 @@ bool OutputSchedule::anyDue(std::uint64_t step) const
 
 std::uint64_t OutputSchedule::nextOutputStep(std::uint64_t step) const
 {
-  std::uint64_t next = std::numeric_limits<std::uint64_t>::max();
+  return nextOutputStep(step, 0);
+}
+
+std::uint64_t OutputSchedule::nextOutputStep(std::uint64_t step, std::uint64_t clock_from) const
+{
+  constexpr std::uint64_t kNever = std::numeric_limits<std::uint64_t>::max();
+  constexpr int kClock = static_cast<int>(OutputStream::kClock);
+  std::uint64_t next = kNever;
   for (int i = 0; i < kOutputStreamCount; ++i)
   {
-    if (enabled_[i])
-      next = std::min(next, nextDueStep(step, ratio_[i], steps_per_output_[i]));
+    if (!enabled_[i])
+      continue;
+    if (i == kClock && clock_from > step + 1)
+    {
+      // The first step >= clock_from that the clock is due at.
+      if (clock_from != kNever)
+        next = std::min(next, isDue(OutputStream::kClock, clock_from) ?
+                                  clock_from :
+                                  nextDueStep(clock_from, ratio_[i], steps_per_output_[i]));
+      continue;
+    }
+    next = std::min(next, nextDueStep(step, ratio_[i], steps_per_output_[i]));
   }
   return next;
+}
+
+ClockThrottle::ClockThrottle(double wall_rate) : wall_rate_(wall_rate)
+{
+  if (!std::isfinite(wall_rate) || wall_rate < 0.0)
+    throw std::invalid_argument("clock_wall_rate must be a rate >= 0 [Hz] (0 = no bound; got " +
+                                formatNumber(wall_rate) + ")");
+  gap_ = wall_rate > 0.0 ? 1.0 / wall_rate : 0.0;
+}
+
+void ClockThrottle::published(double wall_time)
+{
+  if (!bounded())
+    return;
+  // Two deadlines of one schedule, k steps apart, differ from k periods by the rounding
+  // of anchor + k * period: a few ulps of the clock's reading (seconds since boot).
+  const double allowance = 1e-12 + 16.0 * std::numeric_limits<double>::epsilon() * std::abs(wall_time);
+  next_time_ = wall_time + gap_ - allowance;
 }
 
 }  // namespace quadcopter_sim

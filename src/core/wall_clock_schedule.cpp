@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -83,6 +84,24 @@ std::uint64_t WallClockSchedule::lastPassedStep(std::uint64_t current_step) cons
   while (n > current_step && deadline(n) > now)
     --n;
   while (deadline(n + 1) <= now)
+    ++n;
+  return n;
+}
+
+std::uint64_t WallClockSchedule::firstStepAtOrAfter(double time, std::uint64_t current_step) const
+{
+  std::uint64_t n = current_step + 1;
+  if (!(deadline(n) < time))
+    return n;
+  // Estimated from the period, then corrected by the exact test deadline(n) >= time.
+  const double estimate = static_cast<double>(anchor_step_) + std::ceil((time - anchor_time_) / period_);
+  if (estimate >= 1.8e19)
+    return std::numeric_limits<std::uint64_t>::max();
+  if (estimate > static_cast<double>(n))
+    n = static_cast<std::uint64_t>(estimate);
+  while (n > current_step + 1 && deadline(n - 1) >= time)
+    --n;
+  while (deadline(n) < time)
     ++n;
   return n;
 }

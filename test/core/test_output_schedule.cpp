@@ -182,6 +182,133 @@ TEST(OutputSchedule, NextOutputStepAtLargeStepCounts)
   }
 }
 
+TEST(OutputSchedule, NextOutputStepWithTheClockFromAStepEqualsAScan)
+{
+  // The clock at 1 kHz and at a rate that does not divide the physics rate, from a
+  // step (a ClockThrottle's) before, at and after the one asked about, and never.
+  std::mt19937 rng(kSeed);
+  std::uniform_int_distribution<std::uint64_t> ahead(0, 300);
+  for (const double clock_rate : { 1000.0, 70.0 })
+  {
+    OutputRates r;
+    r.clock = clock_rate;
+    r.clock_enabled = true;
+    const OutputSchedule schedule(r);
+    for (std::uint64_t step = 0; step < 3000; ++step)
+    {
+      const std::uint64_t clock_from =
+          step % 11 == 10 ? std::numeric_limits<std::uint64_t>::max() : step + ahead(rng) - 100 * (step > 100);
+      std::uint64_t n = step + 1;
+      const auto due = [&](std::uint64_t k)
+      {
+        DueOutputs d = schedule.due(k);
+        d.clock = d.clock && k >= clock_from;
+        return d.any();
+      };
+      while (!due(n))
+        ++n;
+      ASSERT_EQ(schedule.nextOutputStep(step, clock_from), n)
+          << "clock at " << clock_rate << " Hz, step " << step << ", clock from " << clock_from;
+    }
+    EXPECT_EQ(schedule.nextOutputStep(0, 0), schedule.nextOutputStep(0));
+  }
+}
+
+TEST(ClockThrottle, RejectsABadRateNamingTheKey)
+{
+  for (const double bad : { -1.0, std::nan(""), std::numeric_limits<double>::infinity() })
+  {
+    try
+    {
+      ClockThrottle throttle(bad);
+      ADD_FAILURE() << "accepted " << bad;
+    }
+    catch (const std::invalid_argument& e)
+    {
+      EXPECT_NE(std::string(e.what()).find("clock_wall_rate"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(ClockThrottle, WithoutABoundTheScheduleDecides)
+{
+  OutputRates r;
+  r.clock = 100.0;  // every 10th step
+  r.clock_enabled = true;
+  const OutputSchedule schedule(r);
+  for (ClockThrottle throttle : { ClockThrottle(), ClockThrottle(0.0) })
+  {
+    EXPECT_FALSE(throttle.bounded());
+    EXPECT_EQ(throttle.gap(), 0.0);
+    for (std::uint64_t step = 0; step < 100; ++step)
+    {
+      ASSERT_EQ(throttle.due(schedule, step, 5.0), step % 10 == 0) << step;
+      throttle.published(5.0);  // the same wall time: no bound, so still due
+    }
+  }
+}
+
+TEST(ClockThrottle, DueWhenThePeriodElapsedAndTheWallGapPassed)
+{
+  OutputRates r;
+  r.clock = 500.0;  // every 2nd step
+  r.clock_enabled = true;
+  const OutputSchedule schedule(r);
+  ClockThrottle throttle(1000.0);  // 1 ms of wall time between two
+  EXPECT_TRUE(throttle.bounded());
+  EXPECT_DOUBLE_EQ(throttle.gap(), 1e-3);
+  EXPECT_TRUE(throttle.due(schedule, 0, 20.0)) << "nothing published yet";
+  EXPECT_FALSE(throttle.due(schedule, 1, 20.0)) << "the simulated period has not elapsed";
+  throttle.published(20.0);
+  EXPECT_FALSE(throttle.due(schedule, 2, 20.0005)) << "half the wall gap";
+  EXPECT_FALSE(throttle.due(schedule, 2, 20.000999));
+  EXPECT_TRUE(throttle.due(schedule, 2, 20.001)) << "the gap has passed";
+  EXPECT_FALSE(throttle.due(schedule, 3, 20.5)) << "the gap has passed, the simulated period has not";
+  EXPECT_TRUE(throttle.due(schedule, 4, 20.5));
+  throttle.published(20.5);
+  EXPECT_FALSE(throttle.due(schedule, 6, 20.5009));
+  EXPECT_TRUE(throttle.due(schedule, 6, 20.501));
+}
+
+TEST(ClockThrottle, AtAFixedFactorEveryGapIsTheWallGap)
+{
+  // A pacer's loop: step k's wall time is its deadline t0 + k * dt / factor. Far from
+  // the clock's origin (a year since boot) and at the factors where the gap is exactly
+  // a whole number of steps (10 and 100 at 10 kHz), the rounding of the deadlines must
+  // not cost a /clock: 10x keeps every step's /clock, 100x every 10th.
+  OutputRates r;
+  r.clock_enabled = true;  // 1 kHz: every step
+  const OutputSchedule schedule(r);
+  const std::uint64_t steps = 200000;
+  for (const double t0 : { 0.0, 3.2e7 })
+  {
+    for (const auto& c : { std::make_pair(1.0, 1u), std::make_pair(10.0, 1u), std::make_pair(100.0, 10u),
+                           std::make_pair(1000.0, 100u), std::make_pair(333.0, 34u) })
+    {
+      const double factor = c.first;
+      const std::uint64_t gap_steps = c.second;
+      ClockThrottle throttle(10000.0);
+      std::uint64_t published = 0, last = 0;
+      for (std::uint64_t k = 0; k <= steps; ++k)
+      {
+        const double wall = t0 + static_cast<double>(k) * 1e-3 / factor;
+        if (!throttle.due(schedule, k, wall))
+          continue;
+        if (published > 0)
+        {
+          ASSERT_EQ(k - last, gap_steps) << "factor " << factor << ", t0 " << t0 << ", step " << k;
+        }
+        throttle.published(wall);
+        last = k;
+        ++published;
+      }
+      EXPECT_EQ(published, steps / gap_steps + 1) << "factor " << factor << ", t0 " << t0;
+      // Never more than the bound: a gap of 1/wall_rate less the rounding allowance.
+      EXPECT_GE(static_cast<double>(gap_steps) * 1e-3 / factor, 1e-4 - 1e-9);
+    }
+  }
+}
+
 TEST(OutputRates, ValidateNamesEveryBadKey)
 {
   OutputRates r;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <random>
 #include <stdexcept>
 
@@ -201,6 +202,29 @@ TEST(WallClockSchedule, LastPassedStepIsExactAtTheDeadlines)
     ASSERT_EQ(schedule.lastPassedStep(1000), 1000u + static_cast<std::uint64_t>(trial));
   }
   EXPECT_EQ(schedule.lastPassedStep(5000), 5000u) << "never before the current step";
+}
+
+TEST(WallClockSchedule, FirstStepAtOrAfterATimeEqualsAScan)
+{
+  ManualClock clock;
+  clock.now = 3.2e7;  // a year since boot
+  WallClockSchedule schedule(kStep, 1000.0, clock.function());
+  schedule.anchor(500);
+  std::mt19937 rng(kSeed);
+  std::uniform_real_distribution<double> offset(-1e-3, 5e-3);
+  for (int trial = 0; trial < 2000; ++trial)
+  {
+    const std::uint64_t current = 400 + static_cast<std::uint64_t>(trial);
+    // Times between deadlines, and exactly at them.
+    const double time = trial % 2 == 0 ? clock.now + offset(rng) : schedule.deadline(current + trial % 37);
+    std::uint64_t n = current + 1;
+    while (schedule.deadline(n) < time)
+      ++n;
+    ASSERT_EQ(schedule.firstStepAtOrAfter(time, current), n) << "trial " << trial;
+  }
+  EXPECT_EQ(schedule.firstStepAtOrAfter(-std::numeric_limits<double>::infinity(), 7), 8u);
+  EXPECT_EQ(schedule.firstStepAtOrAfter(std::numeric_limits<double>::infinity(), 7),
+            std::numeric_limits<std::uint64_t>::max());
 }
 
 TEST(WallClockSchedule, WakeTargetIsTheNextOutputWithinTheWakeBound)
