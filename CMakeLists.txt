@@ -321,6 +321,10 @@ if(CATKIN_ENABLE_TESTING)
   # The same suspension at factor 2 on the wall clock: the stamps stay increasing (the
   # pacer's rule, not the model's: one model).
   add_rostest(test/ros/time_suspended_fast.test DEPENDENCIES ${PROJECT_NAME}_node)
+  # /clock at a factor of 1000 within clock_wall_rate (the pacer's rule too).
+  add_rostest(test/ros/time_clock_bound.test DEPENDENCIES test_time_control)
+  # Lockstep with /clock thinned: one /clock per period.
+  add_rostest(test/ros/time_lockstep_clock.test DEPENDENCIES test_time_control)
   add_executable(test_lockstep_offline EXCLUDE_FROM_ALL test/ros/test_lockstep_offline.cpp)
   target_compile_definitions(test_lockstep_offline PRIVATE
     QUADCOPTER_SIM_OFFLINE_BINARY="$<TARGET_FILE:${PROJECT_NAME}_offline_tool>")

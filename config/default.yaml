@@ -51,6 +51,7 @@ initial_rotor_speeds: [0.0, 0.0, 0.0, 0.0]  # rotor speeds and command at start 
 # --- Time (see docs/time.md) ---
 publish_clock: false          # the node is the time source: publishes /clock (set /use_sim_time true; sim.launch does)
 clock_rate: 1000.0            # /clock messages per simulated second [Hz], <= physics_rate
+clock_wall_rate: 0.0          # > 0: /clock faster than real time at most this many per wall second [Hz], in lockstep once per period; 0 = at clock_rate (sim.launch: 10000)
 real_time_factor: 1.0         # simulated seconds per wall-clock second; 0 = as fast as possible without losing messages
 lossless_real_time_factor: 5.0      # the factor that real_time_factor 0 runs at (measured lossless with rosbag record; docs/benchmarks.md)
 start_paused: false           # start paused (services ~pause / ~unpause)

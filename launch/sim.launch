@@ -17,6 +17,7 @@
   <arg name="real_time_factor" default="" doc="1 = real time, 10 = ten times faster, 0 = as fast as possible without losing messages; empty = as in the config"/>
   <arg name="lockstep" default="false" doc="advance one lockstep_period per command (sets publish_clock too)"/>
   <arg name="start_paused" default="false" doc="start paused (services ~pause, ~unpause)"/>
+  <arg name="clock_wall_rate" default="10000" doc="/clock faster than real time: at most this many messages per wall second (in lockstep one per period); 0 = every clock_rate step; a config file's value wins"/>
   <arg name="clock_source" value="$(eval publish_clock or lockstep)"/>
 
   <param if="$(arg clock_source)" name="/use_sim_time" value="true"/>
@@ -24,6 +25,7 @@
   <group ns="$(arg namespace)">
     <node pkg="quadcopter_sim" type="quadcopter_sim_node" name="sim" output="$(arg output)" required="true">
       <rosparam command="load" file="$(find quadcopter_sim)/config/default.yaml"/>
+      <rosparam subst_value="true">clock_wall_rate: $(arg clock_wall_rate)</rosparam>
       <rosparam command="load" file="$(arg config)" if="$(eval arg('config') != '')"/>
       <param if="$(eval arg('world_frame') != '')" name="world_frame" value="$(arg world_frame)"/>
       <param if="$(eval arg('base_frame') != '')" name="base_frame" value="$(arg base_frame)"/>

@@ -2,6 +2,7 @@
 // reset, set_state, lockstep. Each .test file runs one group (--gtest_filter).
 // Every wait has a wall-clock deadline.
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <iostream>
 #include <string>
@@ -263,6 +264,32 @@ TEST_F(TimeTest, LockstepAdvancesExactlyOncePerCommand)
   EXPECT_EQ(clock_.back(), odom_.back().header.stamp);
 }
 
+TEST_F(TimeTest, LockstepClockOncePerPeriodWhenThinned)
+{
+  // time_lockstep_clock.test: lockstep with clock_wall_rate > 0, clock_rate 1000 and
+  // periods of 10 steps: after the start, exactly one /clock per period, at its end.
+  const double period = param("lockstep_period");
+  ASSERT_GT(param("clock_wall_rate"), 0.0);
+  ASSERT_GT(param("clock_rate") * period, 1.5) << "the periods must hold more than one /clock step";
+  ASSERT_EQ(odom_.size(), 1u);
+  const int periods = 30;
+  for (int i = 1; i <= periods; ++i)
+  {
+    command(650.0);
+    ASSERT_TRUE(waitFor([&] { return odom_.size() == static_cast<std::size_t>(i + 1); }, 5.0)) << i;
+  }
+  ASSERT_TRUE(waitFor([&] { return !clock_.empty() && clock_.back() == odom_.back().header.stamp; }, 5.0))
+      << "no /clock at the end of the last period";
+  pauseFor(0.3);  // what is still on its way
+  std::vector<ros::Time> after_start;
+  for (const ros::Time& t : clock_)
+    if (t > ros::Time(0, 0))
+      after_start.push_back(t);
+  ASSERT_EQ(after_start.size(), static_cast<std::size_t>(periods)) << "not one /clock per period";
+  for (int i = 0; i < periods; ++i)
+    EXPECT_EQ(after_start[i].toNSec(), std::llround((i + 1) * period * 1e9)) << i;
+}
+
 TEST_F(TimeTest, WindAndWrenchActAsTheModelSays)
 {
   // Lockstep from a hover with the ground off (disturbances.yaml): every period is
@@ -312,6 +339,94 @@ TEST_F(TimeTest, WindAndWrenchActAsTheModelSays)
   advance(100);
   EXPECT_NEAR(odom_.back().twist.twist.linear.y, -2.0 * (1 - std::exp(-1.0 / T)), 1e-9);
   EXPECT_NEAR(odom_.back().twist.twist.linear.x, vx * std::exp(-1.0 / T), 1e-9);  // the rejected wrench did nothing
+}
+
+TEST(ClockBound, FasterThanRealTimeClockStaysWithinItsWallRate)
+{
+  // time_clock_bound.test: the node as /clock source at real_time_factor 1000, started
+  // paused. /clock is not timed here: every /clock after the start has a deadline on the
+  // node's schedule between the unpause and the pause, 1 / clock_wall_rate apart (and
+  // one more at the pause), so a count against that window of wall time is a bound.
+  ros::NodeHandle nh;
+  std::vector<ros::Time> clock;
+  std::uint64_t steps = 0;
+  bool paused = false;
+  int steady_reports = 0;  ///< reports in a row, paused, with the step count of the one before
+  const ros::Subscriber clock_sub = nh.subscribe<rosgraph_msgs::Clock>(
+      "/clock", 100000, [&](const rosgraph_msgs::Clock::ConstPtr& m) { clock.push_back(m->clock); });
+  const ros::Subscriber diagnostics_sub = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
+      "/diagnostics", 100,
+      [&](const diagnostic_msgs::DiagnosticArray::ConstPtr& m)
+      {
+        for (const auto& status : m->status)
+        {
+          bool has_steps = false;
+          std::uint64_t report_steps = 0;
+          for (const auto& kv : status.values)
+          {
+            if (kv.key == "physics steps")
+            {
+              report_steps = std::stoull(kv.value);
+              has_steps = true;
+            }
+            else if (kv.key == "paused")
+              paused = kv.value == "True" || kv.value == "true" || kv.value == "1";
+          }
+          if (!has_steps)
+            continue;
+          steady_reports = paused && report_steps == steps ? steady_reports + 1 : 0;
+          steps = report_steps;
+        }
+      });
+  const double factor = param("real_time_factor"), wall_rate = param("clock_wall_rate");
+  const double clock_rate = param("clock_rate"), time_step = 1.0 / param("physics_rate");
+  ASSERT_GT(wall_rate, 0.0);
+  ASSERT_GT(factor * clock_rate, 10.0 * wall_rate) << "the bound must bite";
+  // /clock is not latched: the one of step 0 is here only if this subscription was
+  // connected in time.
+  ASSERT_TRUE(quadcopter_sim_test::waitFor([&] { return paused; }, kStartupDeadline))
+      << "no /diagnostics of the paused node";
+  quadcopter_sim_test::spinFor(0.5);
+  const std::size_t at_start = clock.size();
+  ASSERT_LE(at_start, 1u) << "more than the /clock of step 0 while paused";
+
+  std_srvs::Empty empty;
+  ASSERT_TRUE(ros::service::waitForService("sim/unpause", ros::Duration(10.0)));
+  const ros::WallTime start = ros::WallTime::now();
+  ASSERT_TRUE(ros::service::call("sim/unpause", empty));
+  quadcopter_sim_test::spinFor(3.0);
+  ASSERT_TRUE(ros::service::call("sim/pause", empty));
+  const ros::WallTime end = ros::WallTime::now();
+  // Paused, the step count stands still: the same in two reports in a row.
+  steady_reports = 0;
+  ASSERT_TRUE(quadcopter_sim_test::waitFor([&] { return steady_reports >= 1; }, 10.0))
+      << "the step count does not stand still while paused";
+  quadcopter_sim_test::spinFor(0.5);  // what is still on its way
+
+  const double window = (end - start).toSec();
+  const std::size_t published = clock.size() - at_start;
+  std::cerr << "note: " << published << " /clock messages in " << window << " s of wall time (bound " << wall_rate
+            << " Hz), " << steps * time_step << " s simulated" << std::endl;
+  EXPECT_LE(static_cast<double>(published), window * wall_rate * 1.01 + 3.0) << "more /clock than the bound";
+  EXPECT_GE(published, 10u) << "the node hardly ran";
+  ASSERT_FALSE(clock.empty());
+  if (at_start == 1)
+  {
+    EXPECT_EQ(clock.front(), ros::Time(0, 0));
+  }
+  // Increasing, never further apart than the throttle allows (so none was lost): the
+  // first step due on the simulated schedule once 1 / clock_wall_rate of the schedule's
+  // wall time has passed, factor / clock_wall_rate of simulated time.
+  const double widest = factor / wall_rate + 1.0 / clock_rate + 1e-6;
+  EXPECT_LE(clock.front().toSec(), widest) << "the first /clock after the one of step 0";
+  for (std::size_t i = 1; i < clock.size(); ++i)
+  {
+    ASSERT_GT(clock[i], clock[i - 1]) << i;
+    ASSERT_LE((clock[i] - clock[i - 1]).toSec(), widest) << i;
+  }
+  // The /clock at the pause is the simulated time the node stands at.
+  EXPECT_NEAR(clock.back().toSec(), static_cast<double>(steps) * time_step, 1e-6);
+  EXPECT_GT(static_cast<double>(steps) * time_step, 10.0 * factor / wall_rate) << "too short a run to check";
 }
 
 }  // namespace

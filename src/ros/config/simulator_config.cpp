@@ -82,6 +82,9 @@ ParameterTable makeSimulatorTable()
     // Time (docs/time.md).
     booleanParameter("publish_clock", c.publish_clock, "the node is the time source and publishes /clock"),
     realParameter("clock_rate", "Hz", c.clock_rate, positive, "/clock messages per simulated second, <= physics_rate"),
+    realParameter("clock_wall_rate", "Hz", c.clock_wall_rate, non_negative,
+                  "> 0: faster than real time at most this many /clock per wall second, in lockstep one per period; "
+                  "0 = at clock_rate"),
     realParameter("real_time_factor", "", c.real_time_factor, non_negative,
                   "simulated seconds per wall second; 0 = as fast as possible without losing messages"),
     realParameter("lossless_real_time_factor", "", c.lossless_real_time_factor, positive,
@@ -254,6 +257,7 @@ std::vector<ConfigProblem> loadSimulatorConfig(const XmlRpc::XmlRpcValue& tree, 
   if (read.read("clock_rate", &c.clock_rate) && have_physics && c.clock_rate > c.physics_rate)
     read.problem("clock_rate", "must not exceed physics_rate = " + formatNumber(c.physics_rate) + " Hz (got " +
                                    formatNumber(c.clock_rate) + ")");
+  read.read("clock_wall_rate", &c.clock_wall_rate);
   read.read("real_time_factor", &c.real_time_factor);
   read.read("lossless_real_time_factor", &c.lossless_real_time_factor);
   read.read("start_paused", &c.start_paused);

@@ -159,8 +159,8 @@ XmlRpcValue vector3Value(const Eigen::Vector3d& v)
 const std::set<std::string>& swarmWideKeys()
 {
   static const std::set<std::string> keys = {
-    "physics_rate", "publish_clock", "clock_rate",      "real_time_factor", "lossless_real_time_factor",
-    "start_paused", "lockstep",      "lockstep_period", "markers",          "output_queue_size",
+    "physics_rate", "publish_clock", "clock_rate",      "clock_wall_rate", "real_time_factor",
+    "lossless_real_time_factor", "start_paused", "lockstep", "lockstep_period", "markers", "output_queue_size",
     "record"  // the own recording: one bag for the whole swarm
   };
   return keys;

@@ -184,7 +184,7 @@ std::uint64_t Engine::nextOutputStep(std::uint64_t step) const
 {
   std::uint64_t next = std::numeric_limits<std::uint64_t>::max();
   for (const OutputSchedule& s : schedules_)
-    next = std::min(next, s.nextOutputStep(step));
+    next = std::min(next, s.nextOutputStep(step, clock_from_));
   return next;
 }
 
@@ -287,13 +287,7 @@ void Engine::emit(std::uint64_t step, const std::chrono::steady_clock::time_poin
   }
   if (!any)
     return;
-  bool clock = false;
-  if (options_.clock && group_due_[0].clock && !(clock_published_ && last_clock_step_ == step))
-  {
-    clock = true;
-    clock_published_ = true;
-    last_clock_step_ = step;
-  }
+  const bool clock = options_.clock && group_due_[0].clock && takeClock(step);
   output_.step = step;
   output_.time = time();
   output_.stamp = stampAt(origin_, output_.time);
@@ -325,12 +319,56 @@ void Engine::emit(std::uint64_t step, const std::chrono::steady_clock::time_poin
     sink->write(output_);
 }
 
+bool Engine::takeClock(std::uint64_t step)
+{
+  if (step < clock_from_ || (clock_published_ && last_clock_step_ == step))
+    return false;
+  if (clock_line_ && !clock_throttle_.due(true, clock_line_->deadline(step)))
+  {
+    // The schedule was re-anchored since the last /clock (a new factor): where it is due
+    // now.
+    queue_.locked([&] { clock_from_ = clock_line_->firstStepAtOrAfter(clock_throttle_.nextTime(), step); });
+    return false;
+  }
+  clockPublished(step);
+  return true;
+}
+
+void Engine::clockPublished(std::uint64_t step)
+{
+  clock_published_ = true;
+  last_clock_step_ = step;
+  if (!clock_line_)
+    return;
+  clock_throttle_.published(clock_line_->deadline(step));
+  queue_.locked([&] { clock_from_ = clock_line_->firstStepAtOrAfter(clock_throttle_.nextTime(), step); });
+}
+
+void Engine::throttleClock(double wall_rate, const WallClockSchedule* schedule)
+{
+  if (wall_rate != clock_throttle_.wallRate())
+    clock_throttle_ = ClockThrottle(wall_rate);
+  clock_line_ = clock_throttle_.bounded() ? schedule : nullptr;
+  if (clock_line_ && clock_published_ && last_clock_step_ == steps_)
+  {
+    clockPublished(steps_);
+    return;
+  }
+  queue_.locked(
+      [&] { clock_from_ = clock_line_ ? clock_line_->firstStepAtOrAfter(clock_throttle_.nextTime(), steps_) : 0; });
+}
+
+void Engine::clockPerPeriod()
+{
+  clock_line_ = nullptr;
+  queue_.locked([&] { clock_from_ = std::numeric_limits<std::uint64_t>::max(); });
+}
+
 void Engine::publishClock()
 {
   if (!options_.clock || (clock_published_ && last_clock_step_ == steps_))
     return;
-  clock_published_ = true;
-  last_clock_step_ = steps_;
+  clockPublished(steps_);
   StepOutput clock;
   clock.step = steps_;
   clock.time = time();

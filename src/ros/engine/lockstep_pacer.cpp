@@ -9,8 +9,9 @@ namespace quadcopter_sim
 {
 namespace ros_layer
 {
-LockstepPacer::LockstepPacer(std::uint64_t period_steps, std::size_t vehicles)
+LockstepPacer::LockstepPacer(std::uint64_t period_steps, std::size_t vehicles, bool clock_per_period)
   : period_steps_(std::max<std::uint64_t>(1, period_steps))
+  , clock_per_period_(clock_per_period)
   , next_period_(vehicles, 0)
   , needs_command_(vehicles, true)
   , paused_(vehicles, false)
@@ -121,6 +122,8 @@ void LockstepPacer::onReset(Engine& engine, std::size_t vehicle)
 void LockstepPacer::run(Engine& engine, const std::atomic<bool>& running)
 {
   engine.setOrigin(ros::Time(0, 0));  // deterministic stamps: the simulated time itself
+  if (clock_per_period_)
+    engine.clockPerPeriod();
   engine.begin();
   while (running)
   {

@@ -27,14 +27,16 @@ std::unique_ptr<Pacer> makePacer(Pacing pacing, const SimulatorConfig& config, c
   switch (pacing)
   {
     case Pacing::kLockstep:
-      return std::make_unique<LockstepPacer>(static_cast<std::uint64_t>(config.lockstep_steps), engine->size());
+      return std::make_unique<LockstepPacer>(static_cast<std::uint64_t>(config.lockstep_steps), engine->size(),
+                                             config.clock_wall_rate > 0.0);
     case Pacing::kExternalClock:
       return std::make_unique<ExternalClockPacer>(nh, engine);
     case Pacing::kWallClock:
       break;
   }
   return std::make_unique<WallClockPacer>(config.options.time_step, config.real_time_factor,
-                                          config.lossless_real_time_factor, config.publish_clock);
+                                          config.lossless_real_time_factor, config.publish_clock,
+                                          config.clock_wall_rate);
 }
 
 std::unique_ptr<Pacer> makePacer(const SimulatorConfig& config, const ros::NodeHandle& nh, Engine* engine)

@@ -23,12 +23,20 @@ std::chrono::steady_clock::time_point WallClockPacer::toTimePoint(double seconds
       std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(seconds)));
 }
 
-WallClockPacer::WallClockPacer(double time_step, double real_time_factor, double lossless_factor, bool clock_source)
+WallClockPacer::WallClockPacer(double time_step, double real_time_factor, double lossless_factor, bool clock_source,
+                               double clock_wall_rate)
   : lossless_factor_(lossless_factor)
   , clock_source_(clock_source)
+  , clock_wall_rate_(ClockThrottle(clock_wall_rate).wallRate())
   , factor_(real_time_factor)
   , schedule_(time_step, real_time_factor > 0.0 ? real_time_factor : lossless_factor, &WallClockPacer::now)
 {
+}
+
+void WallClockPacer::throttleClock(Engine& engine)
+{
+  // At real time and slower /clock follows the schedule alone, as the outputs do.
+  engine.throttleClock(schedule_.realTimeFactor() > 1.0 ? clock_wall_rate_ : 0.0, &schedule_);
 }
 
 namespace
@@ -57,6 +65,10 @@ std::uint64_t WallClockPacer::stamp(const EngineInput& input, std::uint64_t open
 
 void WallClockPacer::onPause(Engine& engine, bool paused)
 {
+  // A throttled /clock may stand up to its gap behind the state: paused, it shows the
+  // time the simulation stands at.
+  if (paused && engine.clockThrottled())
+    engine.publishClock();
   engine.queue().locked(
       [&]
       {
@@ -75,6 +87,7 @@ InputResult WallClockPacer::setRealTimeFactor(Engine& engine, double factor)
                  std::to_string(factor) };
   const double effective = factor > 0.0 ? factor : lossless_factor_;
   engine.queue().locked([&] { schedule_.setRealTimeFactor(effective, engine.steps()); });
+  throttleClock(engine);
   if (!clock_source_)
   {
     // Stamps follow ROS time: the current step's stamp becomes now (never earlier).
@@ -98,6 +111,7 @@ void WallClockPacer::run(Engine& engine, const std::atomic<bool>& running)
   engine.setOrigin(clock_source_ ? ros::Time(0, 0) : stampAt(ros::Time::now(), -engine.time()));
   engine.begin();
   engine.queue().locked([&] { schedule_.anchor(engine.steps()); });
+  throttleClock(engine);  // the /clock of the start counts as the last one
   while (running)
   {
     if (engine.paused())

@@ -44,6 +44,10 @@ struct SimulatorConfig
   // Time (see docs/time.md).
   bool publish_clock = false;     ///< the node is the time source and publishes /clock
   double clock_rate = 1000.0;     ///< /clock publications per simulated second [Hz]
+  /// /clock thinned (docs/time.md): faster than real time at most this many /clock
+  /// publications per wall second [Hz], in lockstep one per period; 0 = /clock at
+  /// clock_rate in every mode.
+  double clock_wall_rate = 0.0;
   double real_time_factor = 1.0;  ///< simulated seconds per wall second; 0 = fast (see below)
   /// The factor that real_time_factor = 0 ("as fast as possible") runs at: the
   /// highest one measured at which a rosbag subscriber loses no message.

@@ -30,6 +30,7 @@
 #include "quadcopter_sim/ros/sinks/output_sink.h"
 #include "quadcopter_sim/ros/config/simulator_config.h"
 #include "quadcopter_sim/vehicle.h"
+#include "quadcopter_sim/wall_clock_schedule.h"
 
 namespace quadcopter_sim
 {
@@ -79,7 +80,9 @@ struct EngineOptions
 {
   /// /clock: the engine is the time source and hands /clock to the sinks at
   /// clock_rate [Hz of simulated time], and always at the start and, in lockstep,
-  /// after every period.
+  /// after every period. Thinned by clock_wall_rate > 0: faster than real time at most
+  /// that many per wall second (throttleClock()), in lockstep only after every period
+  /// (clockPerPeriod()).
   bool clock = false;
   double clock_rate = 1000.0;
   /// Airframe markers at markers_rate [Hz]; switchable at run time (setMarkersEnabled).
@@ -149,6 +152,19 @@ class Engine
   void applyDue();
   /// Hands /clock at the current step to the sinks, unless already done for this step.
   void publishClock();
+  /// /clock at a bounded rate of wall time (the wall-clock pacer, faster than real
+  /// time): at a step the schedule has it due only when ClockThrottle(`wall_rate`)
+  /// says so, with the step's deadline on `schedule` as its wall time (not owned: the
+  /// pacer's, which stamps inputs under the queue's lock, as this reads it then). A
+  /// /clock handed out at the current step counts as the last one. `wall_rate` 0 or
+  /// no schedule: /clock at every step the schedule has it due. Physics thread, not
+  /// under the queue's lock; throws std::invalid_argument for a bad rate.
+  void throttleClock(double wall_rate, const WallClockSchedule* schedule);
+  /// True while throttleClock() bounds /clock.
+  bool clockThrottled() const { return clock_line_ != nullptr; }
+  /// Lockstep: /clock only from publishClock(), at the start and at the end of each
+  /// period, not at the steps inside it. Physics thread, not under the queue's lock.
+  void clockPerPeriod();
   /// Physics steps done (the same for every vehicle).
   std::uint64_t steps() const { return steps_; }
   double time() const;
@@ -215,6 +231,10 @@ class Engine
   void apply(EngineInput& input, std::uint64_t step);
   void stepAll();
   void emit(std::uint64_t step, const std::chrono::steady_clock::time_point* deadline);
+  /// Whether /clock goes out with the outputs of `step`, which the schedule has it due
+  /// at; records it when it does.
+  bool takeClock(std::uint64_t step);
+  void clockPublished(std::uint64_t step);
   void rebuildSchedules();
   void report(std::size_t vehicle, const StepEvents& events);
 
@@ -239,6 +259,12 @@ class Engine
   bool markers_ = false;
   bool clock_published_ = false;
   std::uint64_t last_clock_step_ = 0;
+  /// throttleClock(): the rule, and the schedule whose deadlines are the steps' wall times.
+  ClockThrottle clock_throttle_;
+  const WallClockSchedule* clock_line_ = nullptr;
+  /// The first step at which /clock may be due (the throttle's next time on the
+  /// schedule; never in lockstep); under the queue's lock, as the stamps read it.
+  std::uint64_t clock_from_ = 0;
   /// Vehicles with equal output rates share one schedule: the outputs due are found
   /// once per group and step, not once per vehicle.
   std::vector<OutputSchedule> schedules_;

@@ -2,7 +2,9 @@
 // that needs a command has its command for it. Commands are queued, so a burst of N
 // commands of each vehicle advances exactly N periods; a command the vehicle would
 // reject changes nothing and does not advance time. /clock is handed out at the end
-// of each period. A vehicle flown by an in-process controller (the swarm's) does not
+// of each period (and at the start), and at clock_rate at the steps inside it unless
+// `clock_per_period` (clock_wall_rate > 0): then once per period, however many steps
+// the period has. A vehicle flown by an in-process controller (the swarm's) does not
 // need one: its controller commands it at every control step inside the period, so
 // the periods are paced by the vehicles commanded from outside alone
 // (setNeedsCommand()). With no vehicle that needs a command nothing would pace the
@@ -30,7 +32,8 @@ class LockstepPacer : public Pacer
 {
  public:
   /// `period_steps` physics steps per command; `vehicles` vehicles each need one.
-  LockstepPacer(std::uint64_t period_steps, std::size_t vehicles);
+  /// `clock_per_period`: /clock only at the start and at the end of each period.
+  LockstepPacer(std::uint64_t period_steps, std::size_t vehicles, bool clock_per_period = false);
 
   /// Which vehicles need a command for each period (true: commanded from outside);
   /// by default all. Before the engine starts; one entry per vehicle.
@@ -58,6 +61,7 @@ class LockstepPacer : public Pacer
 
  private:
   const std::uint64_t period_steps_;
+  const bool clock_per_period_;
   /// Per vehicle, the first period without a queued command (under the queue's lock).
   std::vector<std::uint64_t> next_period_;
   /// Per vehicle, true when it needs a command for each period.

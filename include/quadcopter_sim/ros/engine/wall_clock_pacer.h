@@ -5,7 +5,9 @@
 // exactly the steps it would change if the thread woke for every step. A service
 // wakes the thread, which integrates the steps whose deadlines have passed and
 // answers. Also the /clock source (the engine's clock option): then the stamps are
-// the simulated time, otherwise ROS time at the start plus the simulated time.
+// the simulated time, otherwise ROS time at the start plus the simulated time; faster
+// than real time /clock is throttled to clock_wall_rate messages per wall second, timed
+// by the steps' deadlines (Engine::throttleClock()).
 #pragma once
 
 #include <chrono>
@@ -23,7 +25,11 @@ class WallClockPacer : public Pacer
  public:
   /// `real_time_factor` 0 runs at `lossless_factor` ("as fast as possible without
   /// losing messages", docs/time.md). `clock_source`: stamps from simulated time 0.
-  WallClockPacer(double time_step, double real_time_factor, double lossless_factor, bool clock_source);
+  /// `clock_wall_rate` [Hz]: above a factor of 1, at most this many /clock messages
+  /// per second of wall time (0 = no bound); throws std::invalid_argument when
+  /// negative or not finite.
+  WallClockPacer(double time_step, double real_time_factor, double lossless_factor, bool clock_source,
+                 double clock_wall_rate = 0.0);
 
   const char* description() const override { return "paced by the wall clock"; }
   void run(Engine& engine, const std::atomic<bool>& running) override;
@@ -40,9 +46,13 @@ class WallClockPacer : public Pacer
   static std::chrono::steady_clock::time_point toTimePoint(double seconds);
 
  private:
+  /// The engine's /clock throttle for the factor now (physics thread).
+  void throttleClock(Engine& engine);
+
   Engine* engine_ = nullptr;  ///< while running
   const double lossless_factor_;
   const bool clock_source_;
+  const double clock_wall_rate_;
   double factor_;  ///< the set factor (0 = lossless); physics thread
   // Under the engine queue's lock (the stamps read them).
   WallClockSchedule schedule_;
