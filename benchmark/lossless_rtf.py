@@ -5,12 +5,17 @@ For each factor: starts a master, the simulator as /clock source at that factor
 with the default output rates, and `rosbag record` of all its outputs (odom, imu,
 rotor_speeds, tf and /clock; --no-clock leaves the 1 kHz /clock out); lets it run for
 a fixed simulated duration; then counts the messages in the bag whose stamps lie
-in a window away from the start and the end, against duration x rate.
+in a window away from the start and the end, against duration x rate. /clock's rate
+is 1 kHz of simulated time; with config/default.yaml's clock_wall_rate > 0, above
+that many messages per wall second the node throttles /clock to one every
+ceil(factor x 1000 / clock_wall_rate) steps (docs/time.md), the rate it is counted
+against there.
 
 Usage: benchmark/lossless_rtf.py [--factors 10 50 100 200] [--duration 10] [--runs 3] [--no-clock]
 (run from a sourced workspace: `source <ws>/devel/setup.bash`).
 """
 import argparse
+import math
 import os
 import random
 import signal
@@ -22,6 +27,7 @@ import time
 import rosbag
 import roslib.packages
 import rospkg
+import yaml
 
 RATES = {"odom": 100.0, "imu": 200.0, "rotor_speeds": 100.0, "tf": 100.0, "clock": 1000.0}
 NS = "quadcopter"
@@ -81,6 +87,12 @@ def run(factor, duration, workdir, clock):
     # Count stamps in [0.5, 0.5 + duration - 1] of simulated time.
     start, end = 0.5, 0.5 + duration - 1.0
     rates = {k: v for k, v in RATES.items() if clock or k != "clock"}
+    if clock:
+        with open(default) as f:
+            wall_rate = float(yaml.safe_load(f)["clock_wall_rate"])
+        if factor > 1.0 and wall_rate > 0.0:
+            # One /clock per gap of wall time at the factor, in whole steps of 1 ms.
+            rates["clock"] = RATES["clock"] / max(1, math.ceil(factor * RATES["clock"] / wall_rate * (1.0 - 1e-9)))
     counts = dict.fromkeys(rates, 0)
     with rosbag.Bag(bag) as b:
         for topic, msg, _ in b.read_messages():

@@ -22,7 +22,16 @@ rotor_speeds and /clock as own_recording.test does, unpauses it, lets it run for
   each group holding exactly the streams due at its step (odom, tf, rotor_speeds
   every 10, imu every 5, /clock every 1000 / clock_rate steps), no stream twice,
   all with one stamp equal to the record time; so each stream has exactly
-  N / period + 1 messages over the same span. Between consecutive groups the
+  N / period + 1 messages over the same span. With clock_wall_rate > 0 (e.g.
+  --clock-wall-rate 10000, sim.launch's), faster than real time /clock is
+  throttled to clock_wall_rate messages per wall second (docs/time.md): it is
+  recorded at the steps it was published at, which its own rule proves instead of
+  the period alone: step 0, then only steps the period has it due at (and step N,
+  the /clock published at the pause), never further apart than the throttle allows
+  (the first step due once 1 / clock_wall_rate of the schedule's wall time has
+  passed: factor x physics_rate / clock_wall_rate steps, rounded up, + the period
+  - 1), so a /clock lost in between shows as a gap; and no more of them than
+  clock_wall_rate x the wall time between the unpause and the pause, + 3. Between consecutive groups the
   stamp must advance by exactly their steps x 1 ms (+-1 ns of rounding), except
   at a "jump". As /clock source the stamps are simulated time and no jump is
   allowed. On the wall clock (--wall) the stamps follow ROS time: each schedule
@@ -43,7 +52,7 @@ same time (the default outputs, no /clock, 1000 simulated seconds) as a baseline
 steps per second x the time step is the factor it reaches.
 
 Usage: benchmark/own_recording.py [--factors 500 2000 100000] [--duration 5] [--runs 1]
-       [--offline] [--no-clock] [--clock-rate HZ] [--wall] [--drop K] [--dir DIR]
+       [--offline] [--no-clock] [--clock-rate HZ] [--clock-wall-rate HZ] [--wall] [--drop K] [--dir DIR]
 (run from a sourced workspace: `source <ws>/devel/setup.bash`). The bags go to a
 temporary directory under --dir (default: the system's temporary directory) and are
 removed after the check; at a factor of 1000 a second of wall time writes about 200 MB
@@ -176,12 +185,43 @@ def read_bag(path):
         buf.close()
 
 
-def check_bag(topics, conn, record_ns, stamp_ns, periods, steps, jumps_allowed):
+def clock_steps_problems(clock_steps, period, steps, widest, most):
+    """What is wrong with throttled /clock at `clock_steps` (in the order written): it
+    must start at step 0, be increasing, fall on steps with /clock due every `period`
+    steps or on `steps` (the /clock of the pause, which must be there), lie at most
+    `widest` steps apart, and number at most `most`."""
+    problems = []
+    s = np.asarray(clock_steps, dtype=np.int64)
+    if not len(s):
+        return ["/clock: nothing recorded"]
+    if s[0] != 0:
+        problems.append("/clock: the one of step 0 is missing")
+    gaps = np.diff(s)
+    if np.any(gaps <= 0):
+        problems.append("/clock: %d steps not increasing" % np.count_nonzero(gaps <= 0))
+    if s[-1] != steps:
+        problems.append("/clock: the last at step %d, the node stopped at %d" % (s[-1], steps))
+    off = np.nonzero((s % period != 0) & (s != steps))[0]
+    if len(off):
+        problems.append("/clock: %d at steps it is not due at (first: step %d)" % (len(off), s[off[0]]))
+    wide = np.nonzero(gaps > widest)[0]
+    if len(wide):
+        problems.append("/clock: %d gaps wider than %d steps (first: after step %d, %d steps): lost"
+                        % (len(wide), widest, s[wide[0]], gaps[wide[0]]))
+    if len(s) > most:
+        problems.append("/clock: %d messages, the wall rate allows %d" % (len(s), most))
+    return problems
+
+
+def check_bag(topics, conn, record_ns, stamp_ns, periods, steps, jumps_allowed, clock_rule=None):
     """Whether the messages (as read_bag gives them, in the order written) are exactly
     the outputs of steps 0..`steps` at `periods` ({topic: period in steps}): one group
     of messages per step with anything due, each with exactly the streams due then,
     one stamp, equal to the record time, advancing by the steps between groups except
-    at jumps (at most `jumps_allowed`). Returns (problems, figures)."""
+    at jumps (at most `jumps_allowed`). With `clock_rule` ({"widest": steps, "most":
+    messages}) /clock is throttled: its steps are those recorded, checked by
+    clock_steps_problems(), and the groups must hold it exactly there. Returns
+    (problems, figures)."""
     problems = []
     by_topic = {t: c for c, t in topics.items()}
     streams = list(periods)
@@ -194,6 +234,14 @@ def check_bag(topics, conn, record_ns, stamp_ns, periods, steps, jumps_allowed):
             bit[by_topic[topic]] = 1 << i
     counts = {t: int(np.count_nonzero(conn == by_topic[t])) if t in by_topic else 0 for t in streams}
     expected_counts = {t: steps // p + 1 for t, p in periods.items()}
+    clock_steps = None
+    if clock_rule is not None and "/clock" in periods:
+        # The stamps of /clock are its steps (stamps = simulated time as /clock source).
+        clock_conn = by_topic.get("/clock", -1)
+        clock_steps = (stamp_ns[conn == clock_conn] + TIME_STEP_NS // 2) // TIME_STEP_NS
+        problems += clock_steps_problems(clock_steps, periods["/clock"], steps, clock_rule["widest"],
+                                         clock_rule["most"])
+        expected_counts["/clock"] = len(clock_steps)
     figures = {"messages": len(conn), "counts": counts, "expected counts": expected_counts, "jumps": 0,
                "backward jumps": 0}
     for t in streams:
@@ -220,7 +268,10 @@ def check_bag(topics, conn, record_ns, stamp_ns, periods, steps, jumps_allowed):
     step = np.arange(steps + 1, dtype=np.int64)
     due_mask = np.zeros(steps + 1, dtype=np.int64)
     for i, (t, p) in enumerate(periods.items()):
-        due_mask[step % p == 0] |= 1 << i
+        if t == "/clock" and clock_steps is not None:
+            due_mask[clock_steps[(clock_steps >= 0) & (clock_steps <= steps)]] |= 1 << i
+        else:
+            due_mask[step % p == 0] |= 1 << i
     due = np.nonzero(due_mask)[0]
     figures["groups"], figures["due steps"] = len(starts), len(due)
     n = min(len(due), len(starts))
@@ -256,7 +307,7 @@ def thread_cpu(pid):
     return cpu
 
 
-def node_run(rospy, factor, duration, bag_path, clock, clock_rate, source, drop=None):
+def node_run(rospy, factor, duration, bag_path, clock, clock_rate, source, clock_wall_rate=None, drop=None):
     from diagnostic_msgs.msg import DiagnosticArray
     from std_srvs.srv import Empty
 
@@ -273,6 +324,10 @@ def node_run(rospy, factor, duration, bag_path, clock, clock_rate, source, drop=
         rospy.set_param(NS + "/sim/" + key, value)
     if clock_rate:
         rospy.set_param(NS + "/sim/clock_rate", float(clock_rate))
+    if clock_wall_rate is not None:
+        rospy.set_param(NS + "/sim/clock_wall_rate", float(clock_wall_rate))
+    wall_rate = rospy.get_param(NS + "/sim/clock_wall_rate")
+    effective_factor = factor if factor > 0 else rospy.get_param(NS + "/sim/lossless_real_time_factor")
 
     samples = []  # (arrival [s, monotonic], simulated time [s], schedule resets, physics steps, paused)
 
@@ -293,6 +348,7 @@ def node_run(rospy, factor, duration, bag_path, clock, clock_rate, source, drop=
         rospy.wait_for_service(NS + "/sim/unpause", timeout=60.0)
         cpu_start = thread_cpu(node.pid)
         steps_start = samples[-1][3] if samples else 0
+        unpausing = time.monotonic()
         rospy.ServiceProxy(NS + "/sim/unpause", Empty)()
         start = time.monotonic()
         time.sleep(duration)
@@ -300,6 +356,7 @@ def node_run(rospy, factor, duration, bag_path, clock, clock_rate, source, drop=
         # exactly those steps.
         paused_at = time.monotonic()
         rospy.ServiceProxy(NS + "/sim/pause", Empty)()
+        running_wall = time.monotonic() - unpausing  # holds every deadline of the run
         settled = lambda: [s for s in samples if s[0] > paused_at and s[4]]
         if not wait_until(lambda: len(settled()) >= 2, 30.0):
             raise RuntimeError("no /diagnostics of the paused node")
@@ -333,8 +390,16 @@ def node_run(rospy, factor, duration, bag_path, clock, clock_rate, source, drop=
     periods = {t: p for t, p in PERIODS.items() if clock or t != "/clock"}
     if clock_rate:
         periods["/clock"] = int(round(1.0 / (clock_rate * TIME_STEP)))
+    clock_rule = None
+    if clock and effective_factor > 1.0 and wall_rate > 0.0:
+        # Throttled: the steps of one gap of wall time at the set factor, rounded up.
+        gap_steps = max(1, int(np.ceil(effective_factor / (wall_rate * TIME_STEP) * (1.0 - 1e-9))))
+        # At most one per gap from the unpause to the pause, with the first one's at the
+        # unpause, + the one of step 0 and the one at the pause.
+        clock_rule = {"widest": gap_steps + periods["/clock"] - 1, "most": int(running_wall * wall_rate) + 3}
     # As /clock source the stamps are simulated time: no jump at all.
-    problems, figures = check_bag(topics, conn, record_ns, stamp_ns, periods, steps, 0 if source else resets)
+    problems, figures = check_bag(topics, conn, record_ns, stamp_ns, periods, steps, 0 if source else resets,
+                                  clock_rule)
     return {"achieved": achieved, "simulated": steps * TIME_STEP, "resets": resets, "size": size,
             "messages": figures["messages"], "problems": problems, "figures": figures,
             "read": time.monotonic() - read_start, "run steps": steps - steps_start, "cpu": sum(cpu.values()), "busiest": max(cpu.values())}
@@ -360,6 +425,8 @@ def main():
     parser.add_argument("--offline", action="store_true", help="the offline tool's rate after each run")
     parser.add_argument("--no-clock", action="store_true", help="do not record /clock (1 kHz of simulated time)")
     parser.add_argument("--clock-rate", type=float, default=None, help="the node's clock_rate [Hz] (default: every step)")
+    parser.add_argument("--clock-wall-rate", type=float, default=None,
+                        help="the node's clock_wall_rate [Hz] (default: config/default.yaml's; 0 = /clock not throttled)")
     parser.add_argument("--wall", action="store_true",
                         help="the node on the wall clock (no /clock source, /use_sim_time false; no /clock recorded; "
                              "the stamps follow ROS time and jump at each schedule reset)")
@@ -395,7 +462,8 @@ def main():
         for factor in args.factors:
             for r in range(args.runs):
                 result = node_run(rospy, factor, args.duration, os.path.join(workdir, "own.bag"),
-                                  not (args.no_clock or args.wall), args.clock_rate, not args.wall, args.drop)
+                                  not (args.no_clock or args.wall), args.clock_rate, not args.wall,
+                                  args.clock_wall_rate, args.drop)
                 problems = result["problems"]
                 verdict = "yes" if not problems else "NO: " + "; ".join(problems)
                 line = "%9g  %3d  %15.0f  %13.3f  %8d  %8.0f  %6d  %5d  %s" % (
