@@ -136,12 +136,14 @@ add_library(${PROJECT_NAME}_ros
   src/ros/engine/external_clock_pacer.cpp
   src/ros/engine/lockstep_pacer.cpp
   src/ros/engine/pacer_factory.cpp
+  src/ros/engine/swarm_step_hook.cpp
   src/ros/engine/wall_clock_pacer.cpp
   # interface/: the rules every front end shares: message decoding, services, diagnostics
   src/ros/interface/conversions.cpp
   src/ros/interface/engine_diagnostics.cpp
   src/ros/interface/named_log.cpp
   src/ros/interface/swarm_inputs.cpp
+  src/ros/interface/vehicle_description.cpp
   src/ros/interface/vehicle_services.cpp
   # nodes/: the front ends: simulator, swarm and controller nodes
   src/ros/nodes/controller_node.cpp
@@ -280,6 +282,7 @@ if(CATKIN_ENABLE_TESTING)
     test/ros/test_offline_units.cpp
     test/ros/test_swarm_config.cpp
     test/ros/test_threaded_sink.cpp
+    test/ros/test_vehicle_description.cpp
   )
   target_compile_definitions(test_ros_units PRIVATE QUADCOPTER_SIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(test_ros_units ${PROJECT_NAME}_offline ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
@@ -323,6 +326,10 @@ if(CATKIN_ENABLE_TESTING)
   # The same suspension at factor 2 on the wall clock: the stamps stay increasing (the
   # pacer's rule, not the model's: one model).
   add_rostest(test/ros/time_suspended_fast.test DEPENDENCIES ${PROJECT_NAME}_node)
+  # /clock at a factor of 1000 within clock_wall_rate (the pacer's rule too).
+  add_rostest(test/ros/time_clock_bound.test DEPENDENCIES test_time_control)
+  # Lockstep with /clock thinned: one /clock per period.
+  add_rostest(test/ros/time_lockstep_clock.test DEPENDENCIES test_time_control)
   add_executable(test_lockstep_offline EXCLUDE_FROM_ALL test/ros/test_lockstep_offline.cpp)
   target_compile_definitions(test_lockstep_offline PRIVATE
     QUADCOPTER_SIM_OFFLINE_BINARY="$<TARGET_FILE:${PROJECT_NAME}_offline_tool>")
