@@ -172,7 +172,9 @@ class Controller
   /// A rate setpoint limited to max_roll_pitch_rate and max_yaw_rate; `clamped`
   /// (optional) tells whether any component was limited.
   Eigen::Vector3d limitRates(const Eigen::Vector3d& body_rates, bool* clamped = nullptr) const;
-  /// A velocity setpoint limited to max_horizontal_speed and max_vertical_speed.
+  /// A velocity setpoint limited to max_horizontal_speed (keeping the horizontal
+  /// direction) and max_vertical_speed. The horizontal norm cannot overflow: a
+  /// component of 1e300 m/s is limited along its direction, not scaled to zero.
   Eigen::Vector3d limitVelocity(const Eigen::Vector3d& velocity, bool* clamped = nullptr) const;
 
   const Parameters& vehicle() const { return vehicle_; }

@@ -12,7 +12,11 @@
 //
 // Every input is answered with accepted / clamped / rejected and a reason, and
 // counted per level. As the Vehicle's answers (input_result.h), a rejection's reason
-// starts with "rejected: " and a clamp's with "clamped: ".
+// starts with "rejected: " and a clamp's with "clamped: ". As the Vehicle does, every
+// level refuses values that are finite but absurd: beyond the plausibility bounds of
+// VehicleLimits (a position beyond max_position, a velocity beyond max_velocity, a
+// body rate or a yaw rate beyond max_body_rate on any axis), with the bound in the
+// reason. Within them, the controller's own limits (ControllerGains) clamp.
 #pragma once
 
 #include <array>
@@ -27,6 +31,7 @@
 #include "quadcopter_sim/input_result.h"
 #include "quadcopter_sim/parameters.h"
 #include "quadcopter_sim/state.h"
+#include "quadcopter_sim/vehicle.h"
 
 namespace quadcopter_sim
 {
@@ -105,17 +110,29 @@ struct FlightOutput
 class FlightController
 {
  public:
-  /// Throws std::invalid_argument listing every problem of the vehicle, the gains
-  /// or the options.
+  /// Throws std::invalid_argument listing every problem of the vehicle, the gains,
+  /// the options or the limits. `limits`: the plausibility bounds of the inputs, those
+  /// of the vehicle flown (its limits/max_position, max_velocity, max_body_rate; the
+  /// other fields are not used).
   FlightController(const Parameters& vehicle, const ControllerGains& gains,
-                   const FlightControllerOptions& options = FlightControllerOptions());
+                   const FlightControllerOptions& options = FlightControllerOptions(),
+                   const VehicleLimits& limits = VehicleLimits());
 
+  /// Rejected when non-finite, when |position| > max_position or |velocity| (the
+  /// feedforward) > max_velocity.
   InputResult setPosition(double time, const Setpoint& setpoint);
+  /// Rejected when non-finite, when |velocity| > max_velocity or |yaw rate| >
+  /// max_body_rate; clamped to max_horizontal_speed, max_vertical_speed and
+  /// max_yaw_rate.
   InputResult setVelocity(double time, const VelocityCommand& command);
   /// The thrust must be in [0, maxThrust], the quaternion of unit norm (within 1e-3;
-  /// it is normalised).
+  /// it is normalised), each body rate (the feedforward) at most max_body_rate.
   InputResult setAttitude(double time, const AttitudeSetpoint& target);
+  /// Rejected when non-finite, when the thrust is out of [0, maxThrust] or a body rate
+  /// (any axis) > max_body_rate; clamped to max_roll_pitch_rate and max_yaw_rate.
   InputResult setBodyRates(double time, const RateSetpoint& target);
+  /// Rejected when non-finite or negative; clamped to max_rotor_speed (any finite
+  /// speed above it, as the Vehicle clamps its own command).
   InputResult setRotorSpeeds(double time, const Eigen::Vector4d& rotor_speeds);
   /// Counts an input that the caller rejected before it got here (e.g. an unknown
   /// frame of a message) under `level`; the answer's reason is "rejected: " + `reason`.
@@ -143,6 +160,7 @@ class FlightController
 
   const Controller& controller() const { return controller_; }
   const FlightControllerOptions& options() const { return options_; }
+  const VehicleLimits& limits() const { return limits_; }
   /// New gains and limits from now on (run-time tuning); the level, arming and
   /// setpoints stay. Throws std::invalid_argument, changing nothing, when invalid.
   void setGains(const ControllerGains& gains) { controller_ = Controller(controller_.vehicle(), gains); }
@@ -157,6 +175,7 @@ class FlightController
 
   Controller controller_;
   FlightControllerOptions options_;
+  VehicleLimits limits_;
 
   bool armed_ = false;
   bool ever_armed_ = false;

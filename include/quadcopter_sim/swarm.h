@@ -44,7 +44,10 @@ struct SwarmVehicleSetup
 {
   std::string name;
   VehicleConfig vehicle;
-  bool controller_enabled = false;  ///< an in-process flight controller flies it
+  /// An in-process flight controller flies it. It believes in vehicle.params and
+  /// refuses inputs beyond vehicle.limits (max_position, max_velocity, max_body_rate),
+  /// as the vehicle refuses a set_state beyond them.
+  bool controller_enabled = false;
   ControllerGains gains;
   /// Timeouts, arming and landing of the controller (config/controller.yaml's keys).
   FlightControllerOptions flight;
@@ -60,9 +63,9 @@ struct SwarmVehicleSetup
 enum class SetpointStatus
 {
   kAccepted,
-  kRejected,      ///< non-finite position or yaw, no such vehicle, or refused by the controller (disarmed)
-  kCrashed,       ///< the vehicle has crashed (contact response "crash"); reset it first
-  kNoController   ///< the vehicle has no in-process controller
+  kRejected,     ///< non-finite, beyond the limits, no such vehicle, or refused by the controller (disarmed)
+  kCrashed,      ///< the vehicle has crashed (contact response "crash"); reset it first
+  kNoController  ///< the vehicle has no in-process controller
 };
 const char* toString(SetpointStatus status);
 
@@ -178,6 +181,7 @@ class SwarmCoupling
     Parameters vehicle;  ///< what the controller believes in (for a fresh one at reset)
     ControllerGains gains;
     FlightControllerOptions flight;
+    VehicleLimits limits;  ///< the vehicle's: the controller's bounds of its inputs
     int period = 10;
     bool started = false;  ///< armed once since the start or the reset: it commands the vehicle
     bool crashed = false;

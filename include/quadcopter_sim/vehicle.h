@@ -54,6 +54,12 @@ struct VehicleLimits
   std::vector<ParameterProblem> validate() const;
 };
 
+/// The reason of an input beyond a limit: "|what| = 1e+300 unit exceeds limits/key =
+/// 200 unit" when `magnitude` > `bound`, empty when within. `magnitude` from
+/// stableNorm(), so a hostile 1e300 on an axis is reported as 1e+300, not as the
+/// infinity that squaring it gives. The Vehicle's and the FlightController's bounds.
+std::string beyondLimit(const char* what, double magnitude, const char* key, double bound, const char* unit);
+
 /// Frame of an external wrench (and of wind, which is world-frame only).
 enum class WrenchFrame
 {

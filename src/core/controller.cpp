@@ -11,6 +11,20 @@
 
 namespace quadcopter_sim
 {
+namespace
+{
+/// |v| that cannot overflow: the plain norm() where the squares of the components stay
+/// finite (so every ordinary value is limited bit for bit as by norm()), Eigen's
+/// stableNorm() (scaled by the largest component) where they overflow, e.g. for a
+/// component of 1e300, whose square is infinite.
+template <class Vector>
+double overflowSafeNorm(const Vector& v)
+{
+  const double norm = v.norm();
+  return std::isfinite(norm) ? norm : v.stableNorm();
+}
+}  // namespace
+
 std::vector<ParameterProblem> ControllerGains::validate(double gravity) const
 {
   std::vector<ParameterProblem> problems;
@@ -119,7 +133,7 @@ Eigen::Vector3d Controller::limitVelocity(const Eigen::Vector3d& velocity, bool*
 {
   Eigen::Vector3d v = velocity;
   bool limited = false;
-  const double horizontal = v.head<2>().norm();
+  const double horizontal = overflowSafeNorm(v.head<2>());
   if (horizontal > gains_.max_horizontal_speed)
   {
     v.head<2>() *= gains_.max_horizontal_speed / horizontal;  // keep the direction

@@ -31,6 +31,24 @@ double yawOf(const State& state)
   return eulerFromQuaternion(state.orientation).z();
 }
 
+/// The plausibility bounds of the inputs (VehicleLimits), with the Vehicle's reasons.
+std::string positionBeyond(const VehicleLimits& limits, const Eigen::Vector3d& position)
+{
+  return beyondLimit("position", position.stableNorm(), "max_position", limits.max_position, "m");
+}
+
+std::string velocityBeyond(const VehicleLimits& limits, const Eigen::Vector3d& velocity)
+{
+  return beyondLimit("velocity", velocity.stableNorm(), "max_velocity", limits.max_velocity, "m/s");
+}
+
+/// Body rates per axis (the largest |component|), as the controller limits them
+/// (Controller::limitRates()).
+std::string ratesBeyond(const VehicleLimits& limits, const Eigen::Vector3d& body_rates)
+{
+  return beyondLimit("body rate", body_rates.cwiseAbs().maxCoeff(), "max_body_rate", limits.max_body_rate, "rad/s");
+}
+
 bool isInputLevel(CommandLevel level)
 {
   return level == CommandLevel::kPosition || level == CommandLevel::kVelocity || level == CommandLevel::kAttitude ||
@@ -114,12 +132,14 @@ std::vector<ParameterProblem> FlightControllerOptions::validate() const
 namespace
 {
 Controller makeController(const Parameters& vehicle, const ControllerGains& gains,
-                          const FlightControllerOptions& options)
+                          const FlightControllerOptions& options, const VehicleLimits& limits)
 {
   std::vector<ParameterProblem> problems = vehicle.validate();
   for (const ParameterProblem& problem : gains.validate(vehicle.gravity))
     problems.push_back(problem);
   for (const ParameterProblem& problem : options.validate())
+    problems.push_back(problem);
+  for (const ParameterProblem& problem : limits.validate())
     problems.push_back(problem);
   if (!problems.empty())
     throw std::invalid_argument("invalid controller parameters:\n" + formatProblems(problems));
@@ -128,8 +148,8 @@ Controller makeController(const Parameters& vehicle, const ControllerGains& gain
 }  // namespace
 
 FlightController::FlightController(const Parameters& vehicle, const ControllerGains& gains,
-                                   const FlightControllerOptions& options)
-  : controller_(makeController(vehicle, gains, options)), options_(options)
+                                   const FlightControllerOptions& options, const VehicleLimits& limits)
+  : controller_(makeController(vehicle, gains, options, limits)), options_(options), limits_(limits)
 {
 }
 
@@ -221,6 +241,11 @@ InputResult FlightController::setPosition(double time, const Setpoint& setpoint)
 {
   if (!setpoint.position.allFinite() || !std::isfinite(setpoint.yaw) || !setpoint.velocity.allFinite())
     return refuse(CommandLevel::kPosition, "non-finite position or yaw");
+  std::string absurd = positionBeyond(limits_, setpoint.position);
+  if (absurd.empty())
+    absurd = velocityBeyond(limits_, setpoint.velocity);
+  if (!absurd.empty())
+    return refuse(CommandLevel::kPosition, absurd);
   InputResult result;
   if (!admit(time, CommandLevel::kPosition, &result))
     return result;
@@ -232,6 +257,11 @@ InputResult FlightController::setVelocity(double time, const VelocityCommand& co
 {
   if (!command.velocity.allFinite() || !std::isfinite(command.yaw_rate))
     return refuse(CommandLevel::kVelocity, "non-finite velocity or yaw rate");
+  std::string absurd = velocityBeyond(limits_, command.velocity);
+  if (absurd.empty())
+    absurd = beyondLimit("yaw rate", std::abs(command.yaw_rate), "max_body_rate", limits_.max_body_rate, "rad/s");
+  if (!absurd.empty())
+    return refuse(CommandLevel::kVelocity, absurd);
   InputResult result;
   bool clamped = false;
   VelocityCommand limited = command;
@@ -279,6 +309,9 @@ InputResult FlightController::setAttitude(double time, const AttitudeSetpoint& t
   const std::string thrust = thrustProblem(target.thrust, maxThrust(controller_.vehicle()));
   if (!thrust.empty())
     return refuse(CommandLevel::kAttitude, thrust);
+  const std::string absurd = ratesBeyond(limits_, target.body_rates);
+  if (!absurd.empty())
+    return refuse(CommandLevel::kAttitude, absurd);
   InputResult result;
   if (!admit(time, CommandLevel::kAttitude, &result))
     return result;
@@ -294,6 +327,9 @@ InputResult FlightController::setBodyRates(double time, const RateSetpoint& targ
   const std::string thrust = thrustProblem(target.thrust, maxThrust(controller_.vehicle()));
   if (!thrust.empty())
     return refuse(CommandLevel::kBodyRates, thrust);
+  const std::string absurd = ratesBeyond(limits_, target.body_rates);
+  if (!absurd.empty())
+    return refuse(CommandLevel::kBodyRates, absurd);
   InputResult result;
   bool clamped = false;
   RateSetpoint limited = target;

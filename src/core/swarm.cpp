@@ -15,7 +15,8 @@ const char* toString(SetpointStatus status)
     case SetpointStatus::kAccepted:
       return "accepted";
     case SetpointStatus::kRejected:
-      return "rejected: a non-finite position or yaw, no such vehicle, or refused by the controller (disarmed)";
+      return "rejected: a non-finite position or yaw, a position beyond the vehicle's limits, no such vehicle, or "
+             "refused by the controller (disarmed)";
     case SetpointStatus::kCrashed:
       return "rejected: the vehicle has crashed into another one; reset it first";
     case SetpointStatus::kNoController:
@@ -53,12 +54,14 @@ SwarmCoupling::SwarmCoupling(const std::vector<SwarmVehicleSetup>& setups, const
     m.vehicle = v.vehicle.params;
     m.gains = v.gains;
     m.flight = v.flight;
+    m.limits = v.vehicle.limits;
     if (v.controller_enabled)
     {
       try
       {
-        // The controller believes in the vehicle's own parameters.
-        m.controller = std::make_unique<FlightController>(v.vehicle.params, v.gains, v.flight);
+        // The controller believes in the vehicle's own parameters, and refuses inputs
+        // beyond the vehicle's own plausibility bounds.
+        m.controller = std::make_unique<FlightController>(v.vehicle.params, v.gains, v.flight, m.limits);
       }
       catch (const std::invalid_argument& error)
       {
@@ -209,7 +212,7 @@ void SwarmCoupling::onReset(std::size_t i)
     before.clamped += now.clamped;
     before.rejected += now.rejected;
   }
-  m.controller = std::make_unique<FlightController>(m.vehicle, m.gains, m.flight);
+  m.controller = std::make_unique<FlightController>(m.vehicle, m.gains, m.flight, m.limits);
 }
 
 void SwarmCoupling::beforeStep(std::vector<Vehicle>& vehicles)

@@ -44,17 +44,6 @@ InputResult result(InputStatus status, std::string reason = std::string())
   return r;
 }
 
-/// "|what| = 1e+300 unit exceeds limits/key = 200 unit", or empty when within.
-/// `magnitude` from stableNorm(): a hostile 1e300 on an axis is reported as 1e+300,
-/// not as the infinity that squaring it gives.
-std::string beyond(const char* what, double magnitude, const char* key, double bound, const char* unit)
-{
-  if (magnitude <= bound)
-    return std::string();
-  return std::string("|") + what + "| = " + show(magnitude) + " " + unit + " exceeds limits/" + key + " = " +
-         show(bound) + " " + unit;
-}
-
 /// The checks of a state shared by set_state and the initial state, in the order the
 /// node has always made them: finite, unit quaternion, rotor speeds, ground, bounds.
 /// `velocity` in either frame (only its magnitude is bounded). Empty when usable.
@@ -85,11 +74,11 @@ std::string stateProblem(const Parameters& params, const VehicleLimits& limits, 
   if (params.ground_enabled && position.z() < params.ground_height)
     return "the position is below the ground plane (z = " + show(position.z()) +
            " m < ground/height = " + show(params.ground_height) + " m)";
-  std::string problem = beyond("position", position.stableNorm(), "max_position", limits.max_position, "m");
+  std::string problem = beyondLimit("position", position.stableNorm(), "max_position", limits.max_position, "m");
   if (problem.empty())
-    problem = beyond("velocity", velocity.stableNorm(), "max_velocity", limits.max_velocity, "m/s");
+    problem = beyondLimit("velocity", velocity.stableNorm(), "max_velocity", limits.max_velocity, "m/s");
   if (problem.empty())
-    problem = beyond("body rates", body_rates.stableNorm(), "max_body_rate", limits.max_body_rate, "rad/s");
+    problem = beyondLimit("body rates", body_rates.stableNorm(), "max_body_rate", limits.max_body_rate, "rad/s");
   return problem;
 }
 
@@ -114,6 +103,14 @@ const char* toString(InputStatus status)
       return "rejected";
   }
   return "unknown";
+}
+
+std::string beyondLimit(const char* what, double magnitude, const char* key, double bound, const char* unit)
+{
+  if (magnitude <= bound)
+    return std::string();
+  return std::string("|") + what + "| = " + show(magnitude) + " " + unit + " exceeds limits/" + key + " = " +
+         show(bound) + " " + unit;
 }
 
 std::vector<ParameterProblem> VehicleLimits::validate() const
@@ -168,7 +165,7 @@ std::vector<ParameterProblem> VehicleConfig::validate() const
   if (!wind.allFinite())
     problems.push_back({ "wind", "must be finite [m/s] (got " + show(wind) + ")" });
   else if (std::isfinite(limits.max_wind) && wind.stableNorm() > limits.max_wind)
-    problems.push_back({ "wind", beyond("wind", wind.stableNorm(), "max_wind", limits.max_wind, "m/s") });
+    problems.push_back({ "wind", beyondLimit("wind", wind.stableNorm(), "max_wind", limits.max_wind, "m/s") });
   if (params.validate().empty() && limits.validate().empty())
   {
     const State& s = initial_state;
@@ -245,7 +242,7 @@ InputResult Vehicle::setWind(const Eigen::Vector3d& wind, const std::string& fra
     return reject(
         "the wind must be in the world frame " + quoted(config_.world_frame) + " (got " + quoted(frame_id) + ")",
         &counters_.rejected_disturbances);
-  const std::string too_strong = beyond("wind", wind.stableNorm(), "max_wind", config_.limits.max_wind, "m/s");
+  const std::string too_strong = beyondLimit("wind", wind.stableNorm(), "max_wind", config_.limits.max_wind, "m/s");
   if (!too_strong.empty())
     return reject(too_strong, &counters_.rejected_disturbances);
   wind_ = wind;
@@ -261,9 +258,10 @@ InputResult Vehicle::applyWrench(const Eigen::Vector3d& force, const Eigen::Vect
         "the external wrench must be finite (got force " + show(force) + " N, torque " + show(torque) + " N m)",
         &counters_.rejected_disturbances);
   std::string too_large =
-      beyond("force", force.stableNorm(), "max_external_force", config_.limits.max_external_force, "N");
+      beyondLimit("force", force.stableNorm(), "max_external_force", config_.limits.max_external_force, "N");
   if (too_large.empty())
-    too_large = beyond("torque", torque.stableNorm(), "max_external_torque", config_.limits.max_external_torque, "N m");
+    too_large =
+        beyondLimit("torque", torque.stableNorm(), "max_external_torque", config_.limits.max_external_torque, "N m");
   if (!too_large.empty())
     return reject(too_large, &counters_.rejected_disturbances);
   wrench_.active = true;
@@ -329,7 +327,7 @@ InputResult Vehicle::setVelocity(const Eigen::Vector3d& velocity)
   if (!velocity.allFinite())
     return reject("the velocity must be finite (got " + show(velocity) + " m/s)", &counters_.rejected_state_requests);
   const std::string too_fast =
-      beyond("velocity", velocity.stableNorm(), "max_velocity", config_.limits.max_velocity, "m/s");
+      beyondLimit("velocity", velocity.stableNorm(), "max_velocity", config_.limits.max_velocity, "m/s");
   if (!too_fast.empty())
     return reject(too_fast, &counters_.rejected_state_requests);
   State state = simulator_.state();
@@ -419,11 +417,11 @@ StepEvents Vehicle::integrate()
     if (bound_excursion_.empty())
     {
       const VehicleLimits& l = config_.limits;
-      std::string why = beyond("position", s.position.stableNorm(), "max_position", l.max_position, "m");
+      std::string why = beyondLimit("position", s.position.stableNorm(), "max_position", l.max_position, "m");
       if (why.empty())
-        why = beyond("velocity", s.velocity.stableNorm(), "max_velocity", l.max_velocity, "m/s");
+        why = beyondLimit("velocity", s.velocity.stableNorm(), "max_velocity", l.max_velocity, "m/s");
       if (why.empty())
-        why = beyond("body rates", s.body_rates.stableNorm(), "max_body_rate", l.max_body_rate, "rad/s");
+        why = beyondLimit("body rates", s.body_rates.stableNorm(), "max_body_rate", l.max_body_rate, "rad/s");
       if (why.empty())  // squared and plain norms rounded to opposite sides of a bound
         why = "at a bound of limits/*";
       bound_excursion_ = "the state left the plausibility bounds at t = " + show(time()) + " s: " + why;

@@ -239,6 +239,62 @@ TEST(Controller, CommandsStayWithinTheRotorLimitsFarFromTheSetpoint)
   EXPECT_NEAR(out.desired_acceleration.z(), gains.max_vertical_acceleration, 1e-12);
 }
 
+TEST(Controller, LimitVelocityKeepsTheDirectionOfAVelocityWhoseSquareOverflows)
+{
+  // (1e300)^2 is infinite: a plain norm would scale the velocity to zero. The limiter
+  // keeps its direction at max_horizontal_speed, and |z| at max_vertical_speed.
+  const ControllerGains gains;
+  const Controller controller(Parameters(), gains);
+  bool clamped = false;
+  const Eigen::Vector3d huge = controller.limitVelocity(Eigen::Vector3d(1e300, -1e300, 2e300), &clamped);
+  EXPECT_TRUE(clamped);
+  ASSERT_TRUE(huge.allFinite());
+  EXPECT_NEAR(huge.head<2>().norm(), gains.max_horizontal_speed, 1e-12);
+  EXPECT_NEAR(huge.x(), gains.max_horizontal_speed / std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(huge.y(), -gains.max_horizontal_speed / std::sqrt(2.0), 1e-12);
+  EXPECT_EQ(huge.z(), gains.max_vertical_speed);
+  // One huge component: all of the limit along it.
+  const Eigen::Vector3d along_y = controller.limitVelocity(Eigen::Vector3d(0.0, -1e300, 0.0));
+  EXPECT_EQ(along_y.x(), 0.0);
+  EXPECT_NEAR(along_y.y(), -gains.max_horizontal_speed, 1e-12);
+  EXPECT_EQ(along_y.z(), 0.0);
+}
+
+TEST(Controller, LimitVelocityOfOrdinaryValuesIsThePlainNormsBitForBit)
+{
+  // Where the squares stay finite the limiter scales by v.norm(), exactly as before:
+  // the recorded runs (lockstep against offline) depend on every bit.
+  const ControllerGains gains;
+  const Controller controller(Parameters(), gains);
+  std::mt19937 rng(kSeed);
+  std::uniform_real_distribution<double> speed(-50.0, 50.0);
+  for (int i = 0; i < 1000; ++i)
+  {
+    const Eigen::Vector3d v(speed(rng), speed(rng), speed(rng));
+    Eigen::Vector3d expected = v;
+    const double horizontal = v.head<2>().norm();
+    if (horizontal > gains.max_horizontal_speed)
+      expected.head<2>() *= gains.max_horizontal_speed / horizontal;
+    expected.z() = std::clamp(expected.z(), -gains.max_vertical_speed, gains.max_vertical_speed);
+    ASSERT_EQ(controller.limitVelocity(v), expected) << v.transpose();
+  }
+}
+
+TEST(Controller, APositionErrorWhoseSquareOverflowsStillFliesTowardsTheSetpoint)
+{
+  // The position loop's output goes through the same limiter: a setpoint 1e300 m away
+  // asks for the largest speed towards it, not for none.
+  const ControllerGains gains;
+  const Controller controller(Parameters(), gains);
+  State s;
+  Setpoint far;
+  far.position = Eigen::Vector3d(1e300, 0.0, 0.0);
+  const Eigen::Vector3d v = controller.velocityFromPosition(s, far);
+  EXPECT_NEAR(v.x(), gains.max_horizontal_speed, 1e-12);
+  EXPECT_EQ(v.y(), 0.0);
+  EXPECT_EQ(v.z(), 0.0);
+}
+
 TEST(ControllerGains, ValidationNamesEveryBadKey)
 {
   EXPECT_TRUE(ControllerGains().validate(9.81).empty());

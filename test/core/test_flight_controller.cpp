@@ -595,6 +595,121 @@ TEST(FlightController, EveryReasonStartsWithItsStatusAsTheVehiclesDo)
   EXPECT_EQ(again.reason, "already armed");
 }
 
+TEST(FlightController, EveryLevelRefusesFiniteButAbsurdValuesAsTheVehicleDoes)
+{
+  // Flying to a setpoint; then at each level a finite value beyond the limits of
+  // VehicleLimits (those of the vehicle flown): rejected with the Vehicle's reason,
+  // counted under its level, and the vehicle keeps its target.
+  Flight f(airborne());
+  Setpoint sp;
+  sp.position = Eigen::Vector3d(1.0, -0.5, 1.5);
+  sp.yaw = 0.3;
+  ASSERT_EQ(f.fc.setPosition(0.0, sp).status, InputStatus::kAccepted);
+  f.run(6.0);
+  ASSERT_LT((f.sim.state().position - sp.position).norm(), 1e-3);
+
+  const double t = f.sim.time();
+  Setpoint far = sp;
+  far.position.x() = 1e300;
+  EXPECT_EQ(f.fc.setPosition(t, far).reason, "rejected: |position| = 1e+300 m exceeds limits/max_position = 100000 m");
+  far = sp;
+  far.position = Eigen::Vector3d(6e4, 8e4, 1.0);  // |p| just above 100 km
+  EXPECT_EQ(f.fc.setPosition(t, far).status, InputStatus::kRejected);
+  Setpoint rushing = sp;
+  rushing.velocity.z() = -1e300;
+  EXPECT_EQ(f.fc.setPosition(t, rushing).reason,
+            "rejected: |velocity| = 1e+300 m/s exceeds limits/max_velocity = 1000 m/s");
+  VelocityCommand v;
+  v.velocity = Eigen::Vector3d(1e300, 1e300, 0.0);
+  EXPECT_EQ(f.fc.setVelocity(t, v).reason,
+            "rejected: |velocity| = 1.414213562e+300 m/s exceeds limits/max_velocity = 1000 m/s");
+  v = VelocityCommand();
+  v.yaw_rate = 1e300;
+  EXPECT_EQ(f.fc.setVelocity(t, v).reason,
+            "rejected: |yaw rate| = 1e+300 rad/s exceeds limits/max_body_rate = 1000 rad/s");
+  AttitudeSetpoint a;
+  a.thrust = 5.0;
+  a.body_rates.z() = -1e300;
+  EXPECT_EQ(f.fc.setAttitude(t, a).reason,
+            "rejected: |body rate| = 1e+300 rad/s exceeds limits/max_body_rate = 1000 rad/s");
+  RateSetpoint r;
+  r.thrust = 5.0;
+  r.body_rates.x() = 1e300;
+  EXPECT_EQ(f.fc.setBodyRates(t, r).reason,
+            "rejected: |body rate| = 1e+300 rad/s exceeds limits/max_body_rate = 1000 rad/s");
+  r.body_rates.x() = 1000.5;
+  EXPECT_EQ(f.fc.setBodyRates(t, r).status, InputStatus::kRejected);
+
+  EXPECT_EQ(f.fc.counters(CommandLevel::kPosition).rejected, 3u);
+  EXPECT_EQ(f.fc.counters(CommandLevel::kVelocity).rejected, 2u);
+  EXPECT_EQ(f.fc.counters(CommandLevel::kAttitude).rejected, 1u);
+  EXPECT_EQ(f.fc.counters(CommandLevel::kBodyRates).rejected, 2u);
+  EXPECT_EQ(f.fc.counters(CommandLevel::kPosition).accepted, 1u);
+  EXPECT_EQ(f.fc.level(), CommandLevel::kPosition);
+  f.run(2.0);
+  EXPECT_EQ(f.last.level, CommandLevel::kPosition);
+  EXPECT_LT((f.sim.state().position - sp.position).norm(), 1e-3);  // the target it had
+  EXPECT_TRUE(f.sim.state().velocity.allFinite());
+}
+
+TEST(FlightController, WithinTheLimitsTheControllersOwnLimitsClamp)
+{
+  // Beyond the speed and rate limits of the gains but within the plausibility bounds:
+  // taken, clamped, as before. A setpoint at 100 km (|p| = max_position) is taken.
+  FlightController fc(airborne(), ControllerGains());
+  VelocityCommand v;
+  v.velocity = Eigen::Vector3d(600.0, 0.0, -800.0);  // |v| = 1000 m/s = max_velocity
+  v.yaw_rate = -1000.0;
+  EXPECT_EQ(fc.setVelocity(0.0, v).status, InputStatus::kClamped);
+  RateSetpoint r;
+  r.thrust = 5.0;
+  r.body_rates = Eigen::Vector3d(1000.0, -1000.0, 1000.0);  // each axis at max_body_rate
+  EXPECT_EQ(fc.setBodyRates(0.0, r).status, InputStatus::kClamped);
+  Setpoint sp;
+  sp.position = Eigen::Vector3d(6e4, 8e4, 0.0);
+  EXPECT_EQ(fc.setPosition(0.0, sp).status, InputStatus::kAccepted);
+  EXPECT_EQ(fc.rejectedInputs(), 0u);
+}
+
+TEST(FlightController, RotorSpeedsAboveTheMaximumAreClampedAsTheVehicleClampsThem)
+{
+  // The Vehicle takes any finite rotor speed command, clamped to max_rotor_speed; so
+  // does the controller's rotor-speed level, and its output stays finite.
+  Flight f(airborne());
+  const Eigen::Vector4d absurd(1e300, 0.5 * f.params.max_rotor_speed, 1e300, 0.0);
+  const InputResult r = f.fc.setRotorSpeeds(0.0, absurd);
+  EXPECT_EQ(r.status, InputStatus::kClamped);
+  f.run(0.02);
+  EXPECT_EQ(f.last.level, CommandLevel::kRotorSpeeds);
+  EXPECT_EQ(f.last.rotor_speeds, absurd.cwiseMin(f.params.max_rotor_speed));
+  EXPECT_TRUE(std::isfinite(f.last.control.thrust));
+  EXPECT_TRUE(f.last.control.torque.allFinite());
+}
+
+TEST(FlightController, TheBoundsAreTheVehiclesLimits)
+{
+  VehicleLimits limits;
+  limits.max_position = 10.0;
+  limits.max_velocity = 20.0;
+  limits.max_body_rate = 30.0;
+  FlightController fc(airborne(), ControllerGains(), FlightControllerOptions(), limits);
+  Setpoint sp;
+  sp.position = Eigen::Vector3d(0.0, 0.0, 10.5);
+  EXPECT_EQ(fc.setPosition(0.0, sp).reason, "rejected: |position| = 10.5 m exceeds limits/max_position = 10 m");
+  EXPECT_FALSE(fc.armed());  // a rejected input does not arm
+  VelocityCommand v;
+  v.velocity.x() = 21.0;
+  EXPECT_EQ(fc.setVelocity(0.0, v).reason, "rejected: |velocity| = 21 m/s exceeds limits/max_velocity = 20 m/s");
+  RateSetpoint r;
+  r.thrust = 5.0;
+  r.body_rates.z() = 31.0;
+  EXPECT_EQ(fc.setBodyRates(0.0, r).reason, "rejected: |body rate| = 31 rad/s exceeds limits/max_body_rate = 30 rad/s");
+  EXPECT_EQ(fc.limits().max_position, 10.0);
+  limits.max_velocity = -1.0;
+  EXPECT_THROW(FlightController(airborne(), ControllerGains(), FlightControllerOptions(), limits),
+               std::invalid_argument);
+}
+
 TEST(FlightControllerOptions, ValidationNamesEveryBadKey)
 {
   EXPECT_TRUE(FlightControllerOptions().validate().empty());

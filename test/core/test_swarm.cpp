@@ -353,6 +353,61 @@ TEST(Swarm, ArmingOnRequestAndResetStandsTheVehicleAgain)
   EXPECT_EQ(counters.rejected[static_cast<std::size_t>(CommandLevel::kPosition)], 2u);
 }
 
+TEST(Swarm, EachControllerRefusesInputsBeyondItsVehiclesLimits)
+{
+  // An in-process controller refuses finite but absurd inputs at every level with the
+  // limits of the vehicle it flies (here uav1's are smaller), counts them under the
+  // level, and its vehicle keeps its target; a reset keeps the bounds.
+  std::vector<SwarmVehicleSetup> setups = { vehicleAt("uav0", Eigen::Vector3d(0, 0, 0)),
+                                            vehicleAt("uav1", Eigen::Vector3d(3, 0, 0)) };
+  for (SwarmVehicleSetup& v : setups)
+    v.controller_enabled = true;
+  setups[1].vehicle.limits.max_position = 50.0;
+  Swarm swarm(setups);
+  SwarmCoupling& coupling = swarm.coupling();
+  Setpoint target;
+  target.position = Eigen::Vector3d(0, 0, 1);
+  ASSERT_EQ(coupling.setSetpoint(0, target), SetpointStatus::kAccepted);
+  Setpoint far = target;
+  far.position.x() = 1e300;
+  EXPECT_EQ(coupling.setSetpoint(0, far), SetpointStatus::kRejected);
+  EXPECT_EQ(coupling.setPosition(0, far).reason,
+            "rejected: |position| = 1e+300 m exceeds limits/max_position = 100000 m");
+  VelocityCommand v;
+  v.velocity.y() = -1e300;
+  EXPECT_EQ(coupling.setVelocity(0, v).reason,
+            "rejected: |velocity| = 1e+300 m/s exceeds limits/max_velocity = 1000 m/s");
+  AttitudeSetpoint a;
+  a.thrust = 5.0;
+  a.body_rates.x() = 2e3;
+  EXPECT_EQ(coupling.setAttitude(0, a).reason,
+            "rejected: |body rate| = 2000 rad/s exceeds limits/max_body_rate = 1000 rad/s");
+  RateSetpoint r;
+  r.thrust = 5.0;
+  r.body_rates.z() = 1e300;
+  EXPECT_EQ(coupling.setBodyRates(0, r).reason,
+            "rejected: |body rate| = 1e+300 rad/s exceeds limits/max_body_rate = 1000 rad/s");
+  Setpoint sixty;
+  sixty.position = Eigen::Vector3d(0, 60, 0);  // within uav0's limits, beyond uav1's
+  EXPECT_EQ(coupling.setPosition(1, sixty).reason, "rejected: |position| = 60 m exceeds limits/max_position = 50 m");
+
+  for (int k = 0; k < 6000; ++k)
+    swarm.step();
+  EXPECT_NEAR((swarm.vehicle(0).state().position - target.position).norm(), 0.0, kSettledPosition);
+  EXPECT_EQ(coupling.controller(0).level(), CommandLevel::kPosition);
+  EXPECT_FALSE(coupling.controller(1).armed());  // a refused input does not arm
+  EXPECT_EQ(swarm.vehicle(1).state().position, setups[1].vehicle.initial_state.position);
+  const SwarmControllerCounters counters = coupling.controllerCounters();
+  EXPECT_EQ(counters.accepted[static_cast<std::size_t>(CommandLevel::kPosition)], 1u);
+  EXPECT_EQ(counters.rejected[static_cast<std::size_t>(CommandLevel::kPosition)], 3u);
+  EXPECT_EQ(counters.rejected[static_cast<std::size_t>(CommandLevel::kVelocity)], 1u);
+  EXPECT_EQ(counters.rejected[static_cast<std::size_t>(CommandLevel::kAttitude)], 1u);
+  EXPECT_EQ(counters.rejected[static_cast<std::size_t>(CommandLevel::kBodyRates)], 1u);
+  swarm.reset(1);
+  EXPECT_EQ(coupling.setPosition(1, sixty).status, InputStatus::kRejected);
+  EXPECT_EQ(coupling.controller(1).limits().max_position, 50.0);
+}
+
 TEST(Swarm, ContactsAreCountedOncePerEncounter)
 {
   SwarmContactOptions contacts;
