@@ -138,6 +138,7 @@ add_library(${PROJECT_NAME}_ros
   src/ros/engine/wall_clock_pacer.cpp
   # interface/: the rules every front end shares: message decoding, services, diagnostics
   src/ros/interface/conversions.cpp
+  src/ros/interface/input_decoders.cpp
   src/ros/interface/named_log.cpp
   src/ros/interface/simulator_diagnostics.cpp
   src/ros/interface/simulator_services.cpp
@@ -269,6 +270,7 @@ if(CATKIN_ENABLE_TESTING)
     test/ros/test_bag_writer.cpp
     test/ros/test_conversions.cpp
     test/ros/test_engine_units.cpp
+    test/ros/test_input_decoders.cpp
     test/ros/test_lateness.cpp
     test/ros/test_markers.cpp
     test/ros/test_parameter_table.cpp

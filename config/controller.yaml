@@ -16,7 +16,13 @@
 # absolute; "~vehicle" reads them from the controller's own private namespace
 # (e.g. to fly with a deliberately wrong model). Absent vehicle keys are Table 1 of
 # the paper, as for the simulator (linear_drag/*, rotor_inertia and
-# gyro_rotor_inertia too, which the velocity and rate loops compensate). Default sim.
+# gyro_rotor_inertia too, which the velocity and rate loops compensate). The vehicle's
+# plausibility bounds are read there too, limits/max_position [m], limits/max_velocity
+# [m/s] and limits/max_body_rate [rad/s] (defaults 100000, 1000, 1000, as in
+# config/default.yaml): a message beyond them (a setpoint farther from the origin than
+# max_position, a velocity above max_velocity, a body rate on any axis or a yaw rate
+# above max_body_rate) is rejected and counted under its level, as the simulator
+# rejects a set_state beyond them. Default sim.
 vehicle_parameters: sim
 
 position:            # position loop v_d = (kp/kd) e, velocity loop a_d = kd (v_d - v) + (A/m) v (world frame)

@@ -87,6 +87,36 @@ class Vehicle:
         return wait_until(lambda: self.latest().header.stamp >= until, timeout)
 
 
+def absurd_messages(frame, position):
+    """Finite but absurd messages of four controller levels, which the controller must
+    refuse: a setpoint 1e300 m away along x and 0.5 m above `position` (one taken would
+    move the vehicle even where the 1e300 does not), a velocity of 1e300 m/s, a body
+    rate of 1e300 rad/s at a normalised thrust of 0.4, and a level attitude at that
+    thrust with a feedforward yaw rate of 1e300 rad/s, in the world frame `frame`."""
+    from geometry_msgs.msg import TwistStamped
+    from quadcopter_sim.msg import AttitudeTarget
+
+    setpoint = PoseStamped()
+    setpoint.header.frame_id = frame
+    setpoint.pose.position.x, setpoint.pose.position.y, setpoint.pose.position.z = 1e300, position[1], \
+        position[2] + 0.5
+    setpoint.pose.orientation.w = 1.0
+    velocity = TwistStamped()
+    velocity.header.frame_id = frame
+    velocity.twist.linear.x = 1e300
+    rates = AttitudeTarget()
+    rates.header.frame_id = frame
+    rates.type_mask = AttitudeTarget.IGNORE_ATTITUDE
+    rates.body_rate.y = 1e300
+    rates.thrust = 0.4
+    attitude = AttitudeTarget()
+    attitude.header.frame_id = frame
+    attitude.orientation.w = 1.0
+    attitude.body_rate.z = 1e300
+    attitude.thrust = 0.4
+    return setpoint, velocity, rates, attitude
+
+
 def distance(odom, point):
     p = odom.pose.pose.position
     return math.sqrt((p.x - point[0]) ** 2 + (p.y - point[1]) ** 2 + (p.z - point[2]) ** 2)

@@ -148,6 +148,36 @@ TEST(ControllerConfig, NothingSetFliesTable1WithTheDefaultGains)
   EXPECT_EQ(config.vehicle_defaulted.size(), controllerVehicleParameterTable().specs().size() - 1);
 }
 
+TEST(ControllerConfig, TheVehiclesLimitsAreReadFromTheVehicleNamespace)
+{
+  // limits/max_position, max_velocity, max_body_rate: the simulator's keys, defaults
+  // and checks, read where the vehicle is, so the controller refuses what it refuses.
+  ControllerConfig config;
+  ASSERT_TRUE(loadControllerConfig(gains(), kPrivateNs, vehicle(), kVehicleNs, &config).empty());
+  const VehicleLimits defaults;
+  EXPECT_EQ(config.limits.max_position, defaults.max_position);
+  EXPECT_EQ(config.limits.max_velocity, defaults.max_velocity);
+  EXPECT_EQ(config.limits.max_body_rate, defaults.max_body_rate);
+  for (const char* key : { "limits/max_position", "limits/max_velocity", "limits/max_body_rate" })
+    EXPECT_EQ(controllerVehicleParameterTable().find(key)->default_number,
+              simulatorParameterTable().find(key)->default_number)
+        << key;
+  XmlRpcValue v = vehicle();
+  v["limits"]["max_position"] = 500.0;
+  v["limits"]["max_velocity"] = 50;
+  v["limits"]["max_body_rate"] = 20.0;
+  ASSERT_TRUE(loadControllerConfig(gains(), kPrivateNs, v, kVehicleNs, &config).empty());
+  EXPECT_EQ(config.limits.max_position, 500.0);
+  EXPECT_EQ(config.limits.max_velocity, 50.0);
+  EXPECT_EQ(config.limits.max_body_rate, 20.0);
+  v["limits"]["max_position"] = 0.0;
+  v["limits"]["max_body_rate"] = "fast";
+  const auto problems = loadControllerConfig(gains(), kPrivateNs, v, kVehicleNs, &config);
+  EXPECT_TRUE(has(problems, "/uav/sim/limits/max_position")) << keys(problems);
+  EXPECT_TRUE(has(problems, "/uav/sim/limits/max_body_rate")) << keys(problems);
+  EXPECT_EQ(problems.size(), 2u) << keys(problems);
+}
+
 TEST(ControllerConfig, UnknownKeysAreReported)
 {
   XmlRpcValue g = gains();

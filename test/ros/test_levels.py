@@ -2,8 +2,9 @@
 """Each command level of the reference controller flown through ROS, with its step
 response within stated tolerances (simulated time, from the odometry stamps), its
 timeout falling back to holding, and arming, disarming, auto-disarm after landing
-and bad messages counted in /diagnostics. The scenario is the private parameter
-~scenario: velocity, attitude, body_rates, rotor_speeds or arming."""
+and bad messages (finite but absurd values at each level too) counted in
+/diagnostics. The scenario is the private parameter ~scenario: velocity, attitude,
+body_rates, rotor_speeds or arming."""
 import math
 import sys
 import threading
@@ -16,7 +17,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist, TwistStamped
 from std_srvs.srv import Trigger
 
-from flight_util import Vehicle, distance, wait_until, yaw_of
+from flight_util import Vehicle, absurd_messages, distance, wait_until, yaw_of
 from quadcopter_sim.msg import AttitudeTarget, RotorSpeeds
 
 PACKAGE = "quadcopter_sim"
@@ -294,6 +295,33 @@ class Levels(unittest.TestCase):
         self.assertIn("unknown frame", d["velocity last rejection"])
         self.assertIn("quaternion", d["attitude last rejection"])
         self.assertEqual(d["level"], "position")  # the bad messages changed nothing
+        # Finite but absurd values at each level (a setpoint 1e300 m away, 1e300 m/s,
+        # 1e300 rad/s as a body rate and as an attitude's feedforward): rejected with the bound they break, counted under their level,
+        # and the vehicle keeps its target (the setpoint stream stopped: the last one holds).
+        self.vehicle.stop()
+        before = self.diagnostics.get()
+        setpoint, fast, spin, twirl = absurd_messages(self.vehicle.latest().header.frame_id, target)
+        self.vehicle.publisher.publish(setpoint)
+        vel.publish(fast)
+        att.publish(spin)
+        att.publish(twirl)
+
+        def counted():
+            now = self.diagnostics.get()
+            return all(int(now[level + " rejected"]) >= int(before[level + " rejected"]) + 1
+                       for level in ("position", "velocity", "attitude", "body_rates"))
+        self.assertTrue(wait_until(counted, 10.0), self.diagnostics.get())
+        self.vehicle.wait_simulated(1.0, WALL)
+        d = self.diagnostics.get()
+        self.assertIn("exceeds limits/max_position = 100000 m", d["position last rejection"])
+        self.assertIn("exceeds limits/max_velocity = 1000 m/s", d["velocity last rejection"])
+        self.assertIn("exceeds limits/max_body_rate = 1000 rad/s", d["body_rates last rejection"])
+        self.assertIn("exceeds limits/max_body_rate = 1000 rad/s", d["attitude last rejection"])
+        for level in ("position", "velocity", "attitude", "body_rates"):
+            self.assertEqual(d[level + " accepted"], before[level + " accepted"], level)
+            self.assertEqual(d[level + " clamped"], before[level + " clamped"], level)
+        self.assertEqual(d["level"], "position")
+        self.assertLess(distance(self.vehicle.latest(), target), ARRIVAL_TOLERANCE)
         # Disarm: zero commands, the vehicle falls to the ground.
         response = disarm()
         self.assertTrue(response.success, response.message)

@@ -15,8 +15,10 @@ launch file (the `scenario` private parameter):
 - bad_parameters: bad per-vehicle values stop the node, naming the vehicle and the key.
 - levels: in real time, one vehicle flies by cmd_vel and another by attitude_target
   (their in-process controllers, the controller node's topics); a wind on a third one
-  moves only that one; a hostile wind is rejected and counted; a level without input
-  falls back to holding; controller/disarm stops a vehicle's rotors.
+  moves only that one; a hostile wind is rejected and counted; finite but absurd
+  values (a setpoint 1e300 m away, 1e300 m/s, 1e300 rad/s) are rejected and counted
+  under their level and change no target; a level without input falls back to
+  holding; controller/disarm stops a vehicle's rotors.
 - pause: in real time, /uav1/sim/pause stops uav1 alone: it publishes nothing (odom,
   imu, rotor_speeds, its /tf transform) while the others fly on and /diagnostics names
   it; after /uav1/sim/unpause it goes on from where it stopped (stamps of the swarm's
@@ -51,7 +53,7 @@ from std_msgs.msg import UInt64
 from std_srvs.srv import Empty, Trigger
 from tf2_msgs.msg import TFMessage
 
-from flight_util import Vehicle, distance, wait_until
+from flight_util import Vehicle, absurd_messages, distance, wait_until
 
 PACKAGE = "quadcopter_sim"
 STARTUP_TIMEOUT = 60.0  # [s] of wall time for nodes to come up
@@ -354,6 +356,12 @@ class SwarmTest(unittest.TestCase):
             self.assertTrue(v.wait_ready(STARTUP_TIMEOUT), "%s did not come up" % n)
         return vehicles
 
+    def diagnostics_values(self, keys):
+        """The values of `keys` in one /diagnostics message (the next), by key."""
+        status = diagnostics().next_status(None, 10.0)
+        self.assertIsNotNone(status, "no /diagnostics for 10 s")
+        return {kv.key: kv.value for kv in status.values if kv.key in keys}
+
     def diagnostics_value(self, key, node=None):
         """`key` of the next /diagnostics message (of the swarm node `node`, e.g.
         "swarm_a", when given), or None."""
@@ -484,11 +492,41 @@ class SwarmTest(unittest.TestCase):
         stamped.publish(unknown)
         self.assertTrue(wait_until(lambda: self.diagnostics_value("velocity inputs rejected") == "1", 20.0))
 
+        # Finite but absurd values: a setpoint 1e300 m away (and 0.5 m up) and 1e300 m/s
+        # for uav0, 1e300 rad/s for uav1 (a body rate, an attitude's feedforward): rejected
+        # by their controllers and counted under the level; neither changes its target
+        # (neither climbs). The counts are read from one status each (a status every
+        # 0.5 s), so that the hold below ends before its timeout (10 s) lands them.
+        altitude = {n: vehicles[n].latest().pose.pose.position.z for n in ("uav0", "uav1")}
+        levels = ("position", "velocity", "attitude", "body_rates")
+        keys = [level + " inputs rejected" for level in levels] + \
+            [level + " inputs clamped" for level in ("velocity", "attitude", "body_rates")]
+        before = self.diagnostics_values(keys)
+        setpoint, fast, spin, twirl = absurd_messages(vehicles["uav0"].latest().header.frame_id,
+                                                      (0.0, 0.0, altitude["uav0"]))
+        vehicles["uav0"].publisher.publish(setpoint)
+        stamped.publish(fast)
+        attitude.publish(spin)
+        attitude.publish(twirl)
+        now = {}
+
+        def counted():
+            now.update(self.diagnostics_values(keys))
+            return all(int(now[level + " inputs rejected"]) >= int(before[level + " inputs rejected"]) + 1
+                       for level in levels)
+        self.assertTrue(wait_until(counted, 20.0), now)
+        for level in levels:
+            key = level + " inputs rejected"
+            self.assertEqual(int(now[key]), int(before[key]) + 1, key)
+        for level in ("velocity", "attitude", "body_rates"):
+            self.assertEqual(now[level + " inputs clamped"], "0", level)
+
         # No more input: both fall back to holding (timeouts 0.5 s) and stop.
         self.assertTrue(vehicles["uav0"].wait_simulated(4.0, 60.0))
         for n in ("uav0", "uav1"):
             v = vehicles[n].latest().twist.twist.linear
             self.assertLess(math.sqrt(v.x ** 2 + v.y ** 2 + v.z ** 2), HOLD_SPEED, n)
+            self.assertLess(abs(vehicles[n].latest().pose.pose.position.z - altitude[n]), 0.1, n)
         self.assertEqual(self.diagnostics_value("armed controllers"), "3")
 
         # Disarm uav2: its rotors stop and it falls; the others hold.

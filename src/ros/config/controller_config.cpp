@@ -84,11 +84,13 @@ const FlightKey kFlightKeys[] = {
 };
 
 /// The vehicle keys the controller uses (the same keys as the simulator's): the drag
-/// is cancelled by the velocity loop, I_r by the rate loop.
+/// is cancelled by the velocity loop, I_r by the rate loop; inputs beyond the limits
+/// are refused, as the vehicle refuses a set_state beyond them.
 const char* const kVehicleKeys[] = {
   "gravity",       "mass",          "arm_length",    "thrust_coefficient", "torque_coefficient", "inertia/xx",
   "inertia/yy",    "inertia/zz",    "max_rotor_speed", "linear_drag/x",    "linear_drag/y",      "linear_drag/z",
   "rotor_inertia", "gyro_rotor_inertia",
+  "limits/max_position", "limits/max_velocity", "limits/max_body_rate",
 };
 
 ParameterTable makeControllerTable()
@@ -208,6 +210,9 @@ std::vector<ConfigProblem> loadControllerConfig(const XmlRpc::XmlRpcValue& priva
   vehicle.read("rotor_inertia", &v.rotor_inertia);
   v.gyro_rotor_inertia = v.rotor_inertia;  // I_r defaults to I_M, as in the simulator
   vehicle.read("gyro_rotor_inertia", &v.gyro_rotor_inertia);
+  vehicle.read("limits/max_position", &c.limits.max_position);
+  vehicle.read("limits/max_velocity", &c.limits.max_velocity);
+  vehicle.read("limits/max_body_rate", &c.limits.max_body_rate);
 
   // The core's own checks, on the values that were read (fields named as the keys);
   // the other fields keep the defaults of Parameters and are not the controller's.

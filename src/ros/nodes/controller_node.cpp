@@ -42,7 +42,7 @@ ControllerNode::ControllerNode(const ros::NodeHandle& nh, const ros::NodeHandle&
   : nh_(nh)
   , private_nh_(private_nh)
   , config_(loadOrThrow(nh, private_nh))
-  , flight_(config_.vehicle, config_.gains, config_.flight)
+  , flight_(config_.vehicle, config_.gains, config_.flight, config_.limits)
 {
   command_pub_ = nh_.advertise<RotorSpeeds>("command/rotor_speeds", 10);
   odom_sub_ = nh_.subscribe("odom", 10, &ControllerNode::onOdometry, this, ros::TransportHints().tcpNoDelay());
@@ -94,108 +94,41 @@ void ControllerNode::atTime(const std::function<InputResult(double)>& input)
   pending_.push_back(input);
 }
 
-std::string ControllerNode::worldFrameProblem(const std::string& frame) const
+void ControllerNode::submit(const char* topic, const ControllerCommand& command)
 {
-  if (frame.empty() || !have_odometry_ || frame == world_frame_)
-    return "";
-  return "frame \"" + frame + "\" is not the odometry's world frame \"" + world_frame_ + "\"";
+  // A message that cannot be used is refused at once. Any other is applied at the
+  // latest odometry's time (or, before the first odometry, at its time), its frame
+  // checked against the odometry's frames then.
+  auto input = [this, command](double time)
+  { return applyCommand(flight_, time, checkFrame(command, InputFrames { world_frame_, body_frame_ })); };
+  if (!have_odometry_ && command.rejection.empty())
+    return atTime(input);
+  report(topic, input(odometry_time_));
 }
 
 void ControllerNode::onSetpoint(const geometry_msgs::PoseStamped::ConstPtr& message)
 {
-  Setpoint setpoint;
-  if (!setpointFromPose(message->pose, &setpoint))
-  {
-    report("setpoint", flight_.reject(CommandLevel::kPosition, "non-finite position or invalid orientation"));
-    return;
-  }
-  const std::string frame = message->header.frame_id;
-  auto input = [this, setpoint, frame](double time)
-  {
-    const std::string problem = worldFrameProblem(frame);
-    return problem.empty() ? flight_.setPosition(time, setpoint) : flight_.reject(CommandLevel::kPosition, problem);
-  };
-  if (!have_odometry_)
-    return atTime(input);
-  report("setpoint", input(odometry_time_));
+  submit("setpoint", decodeSetpoint(*message));
 }
 
 void ControllerNode::onCmdVel(const geometry_msgs::Twist::ConstPtr& message)
 {
-  VelocityCommand command;
-  if (!velocityFromTwist(*message, config_.cmd_vel_frame, &command))
-  {
-    report("cmd_vel", flight_.reject(CommandLevel::kVelocity, "non-finite velocity or yaw rate"));
-    return;
-  }
-  auto input = [this, command](double time) { return flight_.setVelocity(time, command); };
-  if (!have_odometry_)
-    return atTime(input);
-  report("cmd_vel", input(odometry_time_));
+  submit("cmd_vel", decodeCmdVel(*message, config_.cmd_vel_frame));
 }
 
 void ControllerNode::onCmdVelStamped(const geometry_msgs::TwistStamped::ConstPtr& message)
 {
-  VelocityCommand command;
-  if (!velocityFromTwist(message->twist, config_.cmd_vel_frame, &command))
-  {
-    report("cmd_vel_stamped", flight_.reject(CommandLevel::kVelocity, "non-finite velocity or yaw rate"));
-    return;
-  }
-  const std::string frame = message->header.frame_id;
-  auto input = [this, command, frame](double time)
-  {
-    VelocityCommand framed = command;
-    if (frame == world_frame_)
-      framed.frame = VelocityFrame::kWorld;
-    else if (frame == body_frame_)
-      framed.frame = VelocityFrame::kBody;
-    else if (!frame.empty())
-      return flight_.reject(CommandLevel::kVelocity, "unknown frame \"" + frame + "\" (use the odometry's \"" +
-                                                         world_frame_ + "\" or \"" + body_frame_ + "\")");
-    return flight_.setVelocity(time, framed);
-  };
-  if (!have_odometry_)
-    return atTime(input);
-  report("cmd_vel_stamped", input(odometry_time_));
+  submit("cmd_vel_stamped", decodeCmdVelStamped(*message, config_.cmd_vel_frame));
 }
 
 void ControllerNode::onAttitudeTarget(const quadcopter_sim::AttitudeTarget::ConstPtr& message)
 {
-  bool rates_only = false;
-  AttitudeSetpoint attitude;
-  RateSetpoint rates;
-  std::string reason;
-  const double max_thrust = maxThrust(config_.vehicle);
-  if (!targetFromAttitudeMessage(*message, max_thrust, &rates_only, &attitude, &rates, &reason))
-  {
-    const bool ignore_attitude = (message->type_mask & quadcopter_sim::AttitudeTarget::IGNORE_ATTITUDE) != 0;
-    report("attitude_target",
-           flight_.reject(ignore_attitude ? CommandLevel::kBodyRates : CommandLevel::kAttitude, reason));
-    return;
-  }
-  const std::string frame = message->header.frame_id;
-  auto input = [this, rates_only, attitude, rates, frame](double time)
-  {
-    const CommandLevel level = rates_only ? CommandLevel::kBodyRates : CommandLevel::kAttitude;
-    const std::string problem = worldFrameProblem(frame);
-    if (!problem.empty())
-      return flight_.reject(level, problem);
-    return rates_only ? flight_.setBodyRates(time, rates) : flight_.setAttitude(time, attitude);
-  };
-  if (!have_odometry_)
-    return atTime(input);
-  report("attitude_target", input(odometry_time_));
+  submit("attitude_target", decodeAttitudeTarget(*message, maxThrust(config_.vehicle)));
 }
 
 void ControllerNode::onRotorSpeeds(const quadcopter_sim::RotorSpeeds::ConstPtr& message)
 {
-  const Eigen::Vector4d w(message->angular_velocities[0], message->angular_velocities[1],
-                          message->angular_velocities[2], message->angular_velocities[3]);
-  auto input = [this, w](double time) { return flight_.setRotorSpeeds(time, w); };
-  if (!have_odometry_)
-    return atTime(input);
-  report("cmd_rotor_speeds", input(odometry_time_));
+  submit("cmd_rotor_speeds", decodeCmdRotorSpeeds(*message));
 }
 
 bool ControllerNode::onArm(std_srvs::Trigger::Request& /*request*/, std_srvs::Trigger::Response& response)

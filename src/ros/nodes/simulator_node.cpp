@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "quadcopter_sim/ros/interface/conversions.h"
+#include "quadcopter_sim/ros/interface/input_decoders.h"
 #include "quadcopter_sim/ros/engine/pacer_factory.h"
 #include "quadcopter_sim/ros/sinks/ros_publisher_sink.h"
 #include "quadcopter_sim/ros/interface/simulator_diagnostics.h"
@@ -179,32 +180,16 @@ void SimulatorNode::onCommand(const RotorSpeeds::ConstPtr& message)
 
 void SimulatorNode::onWind(const geometry_msgs::Vector3Stamped::ConstPtr& message)
 {
-  const Eigen::Vector3d wind(message->vector.x, message->vector.y, message->vector.z);
-  const std::string frame = message->header.frame_id;
-  engine_->post(
-      [wind, frame](Engine& engine)
-      {
-        const InputResult r = engine.vehicle(0).setWind(wind, frame);
-        if (!r.applied() && engine.log(0).allow(NamedLog::kRejectedDisturbance, 1.0))
-          engine.log(0).warn("wind message %s", r.reason.c_str());
-      },
-      false);
+  engine_->post([input = decodeWind(*message)](Engine& engine)
+                { runDisturbance(engine.vehicle(0), engine.log(0), kWindLogName, input); },
+                false);
 }
 
 void SimulatorNode::onWrench(const geometry_msgs::WrenchStamped::ConstPtr& message)
 {
-  const auto& f = message->wrench.force;
-  const auto& t = message->wrench.torque;
-  const Eigen::Vector3d force(f.x, f.y, f.z), torque(t.x, t.y, t.z);
-  const std::string frame = message->header.frame_id;
-  engine_->post(
-      [force, torque, frame](Engine& engine)
-      {
-        const InputResult r = engine.vehicle(0).applyWrench(force, torque, frame);
-        if (!r.applied() && engine.log(0).allow(NamedLog::kRejectedDisturbance, 1.0))
-          engine.log(0).warn("external wrench %s", r.reason.c_str());
-      },
-      false);
+  engine_->post([input = decodeWrench(*message)](Engine& engine)
+                { runDisturbance(engine.vehicle(0), engine.log(0), kWrenchLogName, input); },
+                false);
 }
 
 namespace

@@ -254,12 +254,12 @@ void SwarmNode::onCommand(std::size_t vehicle, const RotorSpeeds::ConstPtr& mess
 
 void SwarmNode::onWind(std::size_t vehicle, const geometry_msgs::Vector3Stamped::ConstPtr& message)
 {
-  disturbance(vehicle, SwarmTopic::kWind, SwarmInputDecoder::wind(*message));
+  disturbance(vehicle, SwarmTopic::kWind, decodeWind(*message));
 }
 
 void SwarmNode::onWrench(std::size_t vehicle, const geometry_msgs::WrenchStamped::ConstPtr& message)
 {
-  disturbance(vehicle, SwarmTopic::kExternalWrench, SwarmInputDecoder::wrench(*message));
+  disturbance(vehicle, SwarmTopic::kExternalWrench, decodeWrench(*message));
 }
 
 void SwarmNode::disturbance(std::size_t vehicle, SwarmTopic topic, DisturbanceInput input)

@@ -461,7 +461,7 @@ SwarmInput decode(const rosbag::MessageInstance& m, std::size_t vehicle, SwarmTo
       const auto message = messageOf<geometry_msgs::Vector3Stamped>(m, topic, path);
       input.kind = SwarmInput::Kind::kDisturbance;
       input.stamp = stampOf(message->header.stamp, m);
-      input.disturbance = SwarmInputDecoder::wind(*message);
+      input.disturbance = decodeWind(*message);
       break;
     }
     case SwarmTopic::kExternalWrench:
@@ -469,7 +469,7 @@ SwarmInput decode(const rosbag::MessageInstance& m, std::size_t vehicle, SwarmTo
       const auto message = messageOf<geometry_msgs::WrenchStamped>(m, topic, path);
       input.kind = SwarmInput::Kind::kDisturbance;
       input.stamp = stampOf(message->header.stamp, m);
-      input.disturbance = SwarmInputDecoder::wrench(*message);
+      input.disturbance = decodeWrench(*message);
       break;
     }
   }

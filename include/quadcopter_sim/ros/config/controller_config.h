@@ -7,7 +7,8 @@
 //    gravity, mass, arm_length, thrust_coefficient, torque_coefficient, inertia/*,
 //    max_rotor_speed, linear_drag/x|y|z (cancelled by the velocity loop) and
 //    rotor_inertia / gyro_rotor_inertia (the gyroscopic term the rate loop cancels),
-//    with the same keys and units as config/default.yaml.
+//    limits/max_position, max_velocity, max_body_rate (inputs beyond them are refused),
+//    with the same keys, units, defaults and checks as config/default.yaml.
 // Absent keys take the defaults of the parameter tables (parameter_table.h): the gains
 // and options of config/controller.yaml and the vehicle of Table 1.
 #pragma once
@@ -38,6 +39,10 @@ struct ControllerConfig
   /// The vehicle as the controller believes it to be. Only the keys listed above are
   /// read; the other fields keep their defaults and are not used by the controller.
   Parameters vehicle;
+  /// The vehicle's plausibility bounds (limits/max_position, max_velocity,
+  /// max_body_rate from the vehicle namespace; the other fields keep their defaults and
+  /// are not used): the controller refuses inputs beyond them.
+  VehicleLimits limits;
   /// Where the vehicle keys are, as given: relative to the node's namespace, absolute
   /// ("/..."), or private ("~vehicle"). Optional; default "sim".
   std::string vehicle_parameters = "sim";

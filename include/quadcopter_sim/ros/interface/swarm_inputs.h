@@ -1,6 +1,7 @@
 // The input topics of a swarm vehicle and what a message on each does: one place for
 // the swarm node (its callbacks) and the swarm offline (the messages of a bag), so
-// both check and convert a message the same way (conversions.h), apply it at the same
+// both check and convert a message the same way (the decoders of input_decoders.h,
+// which the single node and the controller node use too), apply it at the same
 // point (on the physics thread, between two steps) and count and log a refusal the
 // same way (the controller's counters per command level, the vehicle's rejected
 // disturbances).
@@ -26,6 +27,7 @@
 #include "quadcopter_sim/AttitudeTarget.h"
 #include "quadcopter_sim/RotorSpeeds.h"
 #include "quadcopter_sim/input_result.h"
+#include "quadcopter_sim/ros/interface/input_decoders.h"
 #include "quadcopter_sim/ros/interface/named_log.h"
 #include "quadcopter_sim/ros/config/swarm_config.h"
 #include "quadcopter_sim/swarm.h"
@@ -62,11 +64,12 @@ bool takesTopic(bool controlled, SwarmTopic topic);
 bool isControllerTopic(SwarmTopic topic);
 
 /// An input of the in-process controller, run on the physics thread at its step.
+/// (A disturbance of one vehicle is a DisturbanceInput, input_decoders.h.)
 using ControllerInput = std::function<InputResult(SwarmCoupling&)>;
-/// A disturbance of one vehicle, run on the physics thread at its step.
-using DisturbanceInput = std::function<InputResult(Vehicle&)>;
 
-/// Decodes the messages of the vehicles of a swarm into inputs. A message that is
+/// Decodes the messages of the controller topics of the vehicles of a swarm into
+/// inputs (input_decoders.h, the frames checked against the vehicle's; wind and
+/// external_wrench need no vehicle: decodeWind(), decodeWrench()). A message that is
 /// wrong (non-finite, a bad orientation, an unknown frame, ...) still gives an input:
 /// one that the coupling rejects and counts under its level, with the reason.
 class SwarmInputDecoder
@@ -82,13 +85,11 @@ class SwarmInputDecoder
   ControllerInput cmdVelStamped(std::size_t vehicle, const geometry_msgs::TwistStamped& message) const;
   ControllerInput attitudeTarget(std::size_t vehicle, const quadcopter_sim::AttitudeTarget& message) const;
   ControllerInput cmdRotorSpeeds(std::size_t vehicle, const RotorSpeeds& message) const;
-  /// The Vehicle checks the frame and the values (and counts a refusal).
-  static DisturbanceInput wind(const geometry_msgs::Vector3Stamped& message);
-  static DisturbanceInput wrench(const geometry_msgs::WrenchStamped& message);
 
  private:
-  /// Empty when `frame` is empty or the vehicle's world frame, else the reason.
-  std::string worldFrameProblem(std::size_t vehicle, const std::string& frame) const;
+  /// The input of `command` (decoded from a message of vehicle `vehicle`), its frame
+  /// checked against the vehicle's frames.
+  ControllerInput input(std::size_t vehicle, const ControllerCommand& command) const;
 
   const SwarmConfig& config_;
   const std::vector<SwarmVehicleSetup>& setups_;

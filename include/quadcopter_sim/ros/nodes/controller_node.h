@@ -33,6 +33,7 @@
 #include "quadcopter_sim/ros/config/controller_config.h"
 #include "quadcopter_sim/ros/config/controller_reconfigure.h"
 #include "quadcopter_sim/ros/interface/conversions.h"
+#include "quadcopter_sim/ros/interface/input_decoders.h"
 #include "quadcopter_sim/state.h"
 
 namespace quadcopter_sim
@@ -70,8 +71,10 @@ class ControllerNode
   /// Logs a rejection (throttled) and the controller's state changes.
   void report(const char* topic, const InputResult& result);
   void logEvents();
-  /// Empty when `frame` is empty or the odometry's world frame, else the reason.
-  std::string worldFrameProblem(const std::string& frame) const;
+  /// A decoded message of `topic` (input_decoders.h): refused at once when unusable,
+  /// else applied now or at the first odometry, its frame checked against the
+  /// odometry's frames.
+  void submit(const char* topic, const ControllerCommand& command);
 
   ros::NodeHandle nh_;
   ros::NodeHandle private_nh_;
