@@ -143,6 +143,8 @@ std::vector<ControllerCommand> flight()
   RotorSpeeds speeds;
   speeds.angular_velocities = { 500.0, 500.0, 500.0, 500.0 };
   add(decodeCmdRotorSpeeds(speeds));
+  speeds.angular_velocities = { 1e300, 500.0, 500.0, 500.0 };  // clamped, as the Vehicle clamps it
+  add(decodeCmdRotorSpeeds(speeds));
   return commands;
 }
 
@@ -162,7 +164,7 @@ TEST(InputDecoders, AFlightControllerAndASwarmVehicleAnswerTheSameMessagesAlike)
     EXPECT_EQ(a.reason, b.reason);
     answers.push_back(a);
   }
-  ASSERT_EQ(answers.size(), 8u);
+  ASSERT_EQ(answers.size(), 9u);
   EXPECT_EQ(answers[0].status, InputStatus::kAccepted);
   EXPECT_EQ(answers[1].reason, "rejected: |position| = 1e+300 m exceeds limits/max_position = 100000 m");
   EXPECT_EQ(answers[2].reason, "rejected: frame \"map\" is not the world frame \"world\"");
@@ -171,6 +173,7 @@ TEST(InputDecoders, AFlightControllerAndASwarmVehicleAnswerTheSameMessagesAlike)
   EXPECT_EQ(answers[5].status, InputStatus::kClamped);
   EXPECT_EQ(answers[6].reason, "rejected: |body rate| = 1e+300 rad/s exceeds limits/max_body_rate = 1000 rad/s");
   EXPECT_EQ(answers[7].status, InputStatus::kAccepted);
+  EXPECT_EQ(answers[8].status, InputStatus::kClamped);
   const SwarmControllerCounters counters = coupling.controllerCounters();
   for (const CommandLevel level :
        { CommandLevel::kPosition, CommandLevel::kVelocity, CommandLevel::kBodyRates, CommandLevel::kRotorSpeeds })
