@@ -141,6 +141,7 @@ add_library(${PROJECT_NAME}_ros
   # interface/: the rules every front end shares: message decoding, services, diagnostics
   src/ros/interface/conversions.cpp
   src/ros/interface/engine_diagnostics.cpp
+  src/ros/interface/input_decoders.cpp
   src/ros/interface/named_log.cpp
   src/ros/interface/swarm_inputs.cpp
   src/ros/interface/vehicle_description.cpp
@@ -272,6 +273,7 @@ if(CATKIN_ENABLE_TESTING)
     test/ros/test_bag_writer.cpp
     test/ros/test_conversions.cpp
     test/ros/test_engine_units.cpp
+    test/ros/test_input_decoders.cpp
     test/ros/test_lateness.cpp
     test/ros/test_markers.cpp
     test/ros/test_parameter_table.cpp

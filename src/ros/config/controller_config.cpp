@@ -84,11 +84,13 @@ const FlightKey kFlightKeys[] = {
 };
 
 /// The vehicle keys the controller uses (the same keys as the simulator's): the drag
-/// is cancelled by the velocity loop, I_r by the rate loop.
+/// is cancelled by the velocity loop, I_r by the rate loop; inputs beyond the limits
+/// are refused, as the vehicle refuses a set_state beyond them.
 const char* const kVehicleKeys[] = {
   "gravity",       "mass",          "arm_length",    "thrust_coefficient", "torque_coefficient", "inertia/xx",
   "inertia/yy",    "inertia/zz",    "max_rotor_speed", "linear_drag/x",    "linear_drag/y",      "linear_drag/z",
   "rotor_inertia", "gyro_rotor_inertia",
+  "limits/max_position", "limits/max_velocity", "limits/max_body_rate",
 };
 
 ParameterTable makeControllerTable()
@@ -213,6 +215,15 @@ void readVehicleKeys(ParameterReader& read, Parameters* v)
     if (vehicle_keys.count(problem.field) != 0)
       read.problem(problem.field, problem.reason);
 }
+
+/// The vehicle's plausibility bounds that the controller applies to its inputs (their
+/// ranges are checked by the table, as the simulator's).
+void readVehicleLimits(ParameterReader& read, VehicleLimits* limits)
+{
+  read.read("limits/max_position", &limits->max_position);
+  read.read("limits/max_velocity", &limits->max_velocity);
+  read.read("limits/max_body_rate", &limits->max_body_rate);
+}
 }  // namespace
 
 std::vector<ConfigProblem> loadControllerConfig(const XmlRpc::XmlRpcValue& private_tree, const std::string& private_ns,
@@ -225,6 +236,7 @@ std::vector<ConfigProblem> loadControllerConfig(const XmlRpc::XmlRpcValue& priva
   readControllerKeys(read, &c);
   ParameterReader vehicle(controllerVehicleParameterTable(), vehicle_tree, vehicle_ns, &problems);
   readVehicleKeys(vehicle, &c.vehicle);
+  readVehicleLimits(vehicle, &c.limits);
   for (const ParameterProblem& problem : c.gains.validate(c.vehicle.gravity))
     read.problem(problem.field, problem.reason);
   for (const ParameterProblem& problem : c.flight.validate())

@@ -409,7 +409,7 @@ SwarmInput decode(const rosbag::MessageInstance& m, std::size_t vehicle, SwarmTo
       const auto message = messageOf<geometry_msgs::Vector3Stamped>(m, topic, path);
       input.kind = SwarmInput::Kind::kDisturbance;
       input.stamp = stampOf(message->header.stamp, m);
-      input.disturbance = SwarmInputDecoder::wind(*message);
+      input.disturbance = decodeWind(*message);
       break;
     }
     case SwarmTopic::kExternalWrench:
@@ -417,7 +417,7 @@ SwarmInput decode(const rosbag::MessageInstance& m, std::size_t vehicle, SwarmTo
       const auto message = messageOf<geometry_msgs::WrenchStamped>(m, topic, path);
       input.kind = SwarmInput::Kind::kDisturbance;
       input.stamp = stampOf(message->header.stamp, m);
-      input.disturbance = SwarmInputDecoder::wrench(*message);
+      input.disturbance = decodeWrench(*message);
       break;
     }
   }
