@@ -100,7 +100,7 @@ struct FlightOutput
 {
   Eigen::Vector4d rotor_speeds = Eigen::Vector4d::Zero();  ///< command [rad/s]; zero when disarmed
   /// False until the controller has been armed once: then the caller sends nothing
-  /// and the simulator keeps its own initial command (as before arming existed).
+  /// and the simulator keeps its own initial command (initial_rotor_speeds).
   bool active = false;
   bool armed = false;
   CommandLevel level = CommandLevel::kNone;

@@ -58,7 +58,7 @@ struct SwarmVehicleSetup
   int controller_period_steps = 10;
 };
 
-/// The answer to a setpoint (setSetpoint(); the other levels answer with an
+/// The answer to a setpoint (setPositionWithStatus(); the other levels answer with an
 /// InputResult and its reason).
 enum class SetpointStatus
 {
@@ -107,7 +107,7 @@ class SwarmCoupling
   /// A position setpoint for vehicle i's controller (setPosition()). With the default
   /// arm_on_first_setpoint the first one arms and starts it; until the controller is
   /// armed the vehicle keeps its initial command (it stands on the ground).
-  SetpointStatus setSetpoint(std::size_t i, const Setpoint& setpoint);
+  SetpointStatus setPositionWithStatus(std::size_t i, const Setpoint& setpoint);
   /// The position level (FlightController::setPosition()).
   InputResult setPosition(std::size_t i, const Setpoint& setpoint);
   /// The velocity level: velocity + yaw rate (FlightController::setVelocity()).

@@ -176,7 +176,7 @@ struct VehicleSample
 /// generators too (it goes on with the same samples as the original). step() and
 /// sample() allocate nothing; an input allocates only for its reason text.
 ///
-/// Order of one physics step, as the node has always done it:
+/// Order of one physics step:
 ///   1. watchdog: with command_timeout > 0, no accepted command for command_timeout
 ///      seconds -> command zero (once, until the next accepted command);
 ///   2. disturbance: the wrench ends when its duration is over; wind plus the wrench

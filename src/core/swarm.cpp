@@ -110,7 +110,7 @@ InputResult SwarmCoupling::forward(std::size_t i, CommandLevel level, Input&& in
   return result;
 }
 
-SetpointStatus SwarmCoupling::setSetpoint(std::size_t i, const Setpoint& setpoint)
+SetpointStatus SwarmCoupling::setPositionWithStatus(std::size_t i, const Setpoint& setpoint)
 {
   if (i >= members_.size() || !setpoint.position.allFinite() || !std::isfinite(setpoint.yaw))
     return SetpointStatus::kRejected;

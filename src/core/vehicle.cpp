@@ -44,8 +44,8 @@ InputResult result(InputStatus status, std::string reason = std::string())
   return r;
 }
 
-/// The checks of a state shared by set_state and the initial state, in the order the
-/// node has always made them: finite, unit quaternion, rotor speeds, ground, bounds.
+/// The checks of a state shared by set_state and the initial state, in this order:
+/// finite, unit quaternion, rotor speeds, ground, bounds.
 /// `velocity` in either frame (only its magnitude is bounded). Empty when usable.
 std::string stateProblem(const Parameters& params, const VehicleLimits& limits, const Eigen::Vector3d& position,
                          const Eigen::Quaterniond& orientation, const Eigen::Vector3d& velocity,
@@ -454,7 +454,7 @@ void Vehicle::sample(const DueOutputs& due, VehicleSample* out)
     return;
   }
   // The sensor models advance one sample per output (their rates are the output
-  // rates), the IMU first, as the node has always done.
+  // rates), the IMU first.
   out->noisy = noise_enabled_;
   out->has_imu = due.imu;
   if (due.imu)

@@ -118,7 +118,7 @@ TEST(Swarm, ControlledVehiclesStandUntilTheirSetpointThenFlyToIt)
   Setpoint target;
   target.position = Eigen::Vector3d(1, 1, 2);
   target.yaw = 0.5;
-  ASSERT_EQ(swarm.coupling().setSetpoint(0, target), SetpointStatus::kAccepted);
+  ASSERT_EQ(swarm.coupling().setPositionWithStatus(0, target), SetpointStatus::kAccepted);
   for (int k = 0; k < 10000; ++k)
     swarm.step();
   EXPECT_NEAR((swarm.vehicle(0).state().position - target.position).norm(), 0.0, kSettledPosition);
@@ -136,7 +136,7 @@ TEST(Swarm, InProcessControllerEqualsTheControllerRunByHand)
   Controller controller(v.vehicle.params, v.gains);
   Setpoint target;
   target.position = Eigen::Vector3d(0.5, -0.5, 1.5);
-  ASSERT_EQ(swarm.coupling().setSetpoint(0, target), SetpointStatus::kAccepted);
+  ASSERT_EQ(swarm.coupling().setPositionWithStatus(0, target), SetpointStatus::kAccepted);
   for (int k = 0; k < 4000; ++k)
   {
     if (k % 10 == 0)
@@ -321,14 +321,14 @@ TEST(Swarm, ArmingOnRequestAndResetStandsTheVehicleAgain)
   Setpoint target;
   target.position = Eigen::Vector3d(0, 0, 1);
   // Disarmed: refused with the reason, and the vehicle stands.
-  EXPECT_EQ(swarm.coupling().setSetpoint(0, target), SetpointStatus::kRejected);
+  EXPECT_EQ(swarm.coupling().setPositionWithStatus(0, target), SetpointStatus::kRejected);
   EXPECT_EQ(swarm.coupling().setPosition(0, target).reason,
             "rejected: disarmed: arm before sending commands (arm_on_first_setpoint is off)");
   for (int k = 0; k < 500; ++k)
     swarm.step();
   EXPECT_EQ(swarm.vehicle(0).state().position, v.vehicle.initial_state.position);
   EXPECT_TRUE(swarm.coupling().arm(0).applied());
-  EXPECT_EQ(swarm.coupling().setSetpoint(0, target), SetpointStatus::kAccepted);
+  EXPECT_EQ(swarm.coupling().setPositionWithStatus(0, target), SetpointStatus::kAccepted);
   for (int k = 0; k < 6000; ++k)
     swarm.step();
   EXPECT_NEAR((swarm.vehicle(0).state().position - target.position).norm(), 0.0, kSettledPosition);
@@ -367,10 +367,10 @@ TEST(Swarm, EachControllerRefusesInputsBeyondItsVehiclesLimits)
   SwarmCoupling& coupling = swarm.coupling();
   Setpoint target;
   target.position = Eigen::Vector3d(0, 0, 1);
-  ASSERT_EQ(coupling.setSetpoint(0, target), SetpointStatus::kAccepted);
+  ASSERT_EQ(coupling.setPositionWithStatus(0, target), SetpointStatus::kAccepted);
   Setpoint far = target;
   far.position.x() = 1e300;
-  EXPECT_EQ(coupling.setSetpoint(0, far), SetpointStatus::kRejected);
+  EXPECT_EQ(coupling.setPositionWithStatus(0, far), SetpointStatus::kRejected);
   EXPECT_EQ(coupling.setPosition(0, far).reason,
             "rejected: |position| = 1e+300 m exceeds limits/max_position = 100000 m");
   VelocityCommand v;
@@ -771,9 +771,9 @@ TEST(Swarm, RejectsABadSwarm)
   Swarm swarm({ vehicleAt("a", Eigen::Vector3d::Zero()) });
   Setpoint nan_setpoint;
   nan_setpoint.yaw = std::nan("");
-  EXPECT_EQ(swarm.coupling().setSetpoint(0, Setpoint()), SetpointStatus::kNoController);
-  EXPECT_EQ(swarm.coupling().setSetpoint(0, nan_setpoint), SetpointStatus::kRejected);
-  EXPECT_EQ(swarm.coupling().setSetpoint(1, Setpoint()), SetpointStatus::kRejected);
+  EXPECT_EQ(swarm.coupling().setPositionWithStatus(0, Setpoint()), SetpointStatus::kNoController);
+  EXPECT_EQ(swarm.coupling().setPositionWithStatus(0, nan_setpoint), SetpointStatus::kRejected);
+  EXPECT_EQ(swarm.coupling().setPositionWithStatus(1, Setpoint()), SetpointStatus::kRejected);
   EXPECT_STREQ(toString(SetpointStatus::kCrashed),
                "rejected: the vehicle has crashed into another one; reset it first");
 }

@@ -16,7 +16,7 @@
 #include "quadcopter_sim/ros/sinks/direct_publisher.h"
 #include "ros_test_util.h"
 
-using quadcopter_sim::ros_layer::DirectPublisher;
+using quadcopter_sim::ros_adapter::DirectPublisher;
 using quadcopter_sim_test::spinFor;
 using quadcopter_sim_test::waitFor;
 

@@ -21,7 +21,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -288,7 +288,7 @@ TEST(Engine, APauseInsideABatchStopsThereAndLaterInputsWaitForIt)
   Engine engine(oneVehicleEngine());
   engine.queue().push(
       EngineInput { EngineInput::Kind::kCall, 0, Eigen::Vector4d::Zero(), false,
-                    [](Engine& e) { e.pauseNow(true); } },
+                    [](Engine& e) { e.setPausedOnPhysicsThread(true); } },
       [](const EngineInput&, std::uint64_t) { return 3; }, false);
   EngineInput command;
   command.kind = EngineInput::Kind::kCommand;
@@ -300,7 +300,7 @@ TEST(Engine, APauseInsideABatchStopsThereAndLaterInputsWaitForIt)
   EXPECT_EQ(engine.steps(), 3u);
   // Pushed now, while paused: at the pause step too.
   EXPECT_EQ(engine.queue().push(EngineInput(), false), 3u);
-  engine.pauseNow(false);
+  engine.setPausedOnPhysicsThread(false);
   engine.advance(30);
   EXPECT_EQ(engine.steps(), 30u);
   expectSameState(engine.vehicle(0).state(), byHand(30, 3, takeoff));
@@ -329,7 +329,7 @@ TEST(LockstepPacer, APeriodNeedsACommandOfEveryVehicle)
   LockstepPacer pacer(10, 2);
   EngineInput a;
   a.kind = EngineInput::Kind::kCommand;
-  a.period = true;
+  a.advances_period = true;
   EngineInput b = a;
   b.vehicle = 1;
   EXPECT_EQ(pacer.stamp(a, 0), 0u);
@@ -337,7 +337,7 @@ TEST(LockstepPacer, APeriodNeedsACommandOfEveryVehicle)
   EXPECT_EQ(pacer.stamp(b, 0), 0u);
   EXPECT_EQ(pacer.stamp(b, 20), 20u);  // periods before the open step are gone
   EngineInput rejected = a;
-  rejected.period = false;  // a command the vehicle would refuse: no period
+  rejected.advances_period = false;  // a command the vehicle would refuse: no period
   EXPECT_EQ(pacer.stamp(rejected, 20), 20u);
   EXPECT_EQ(pacer.stamp(a, 20), 20u);
   EXPECT_TRUE(pacer.wakeFor(a));
@@ -353,7 +353,7 @@ TEST(LockstepPacer, OnlyTheVehiclesThatNeedACommandPaceThePeriods)
   EXPECT_FALSE(pacer.needsCommand(1));
   EngineInput a;
   a.kind = EngineInput::Kind::kCommand;
-  a.period = true;
+  a.advances_period = true;
   EngineInput b = a, c = a;
   b.vehicle = 1;
   c.vehicle = 2;
@@ -404,11 +404,11 @@ std::vector<State> lockstepRun(bool pause, std::uint64_t periods, std::vector<St
   for (std::uint64_t period = 0; period < periods; ++period)
   {
     if (pause && period == 3)
-      engine.pauseVehicleNow(1, true);
+      engine.setVehiclePausedOnPhysicsThread(1, true);
     if (pause && period == 5)
       engine.submitCommand(1, periodCommand(1, 6));  // while paused: kept for its own period 6
     if (pause && period == 11)
-      engine.pauseVehicleNow(1, false);
+      engine.setVehiclePausedOnPhysicsThread(1, false);
     engine.submitCommand(0, periodCommand(0, period));
     const std::uint64_t own = engine.vehicle(1).ownStepCount() / 10;
     if (!engine.vehicle(1).paused() && own >= 6 && !(pause && own == 6))
@@ -462,13 +462,13 @@ TEST(LockstepPacer, WhileEveryVehicleThatNeedsACommandIsPausedThePeriodsWait)
   pacer.setNeedsCommand({ true, false });  // vehicle 1: an in-process controller's
   engine.setPacer(&pacer);
   EXPECT_FALSE(pacer.ready(0));
-  engine.pauseVehicleNow(0, true);
+  engine.setVehiclePausedOnPhysicsThread(0, true);
   EXPECT_FALSE(pacer.ready(0));  // nothing paces the periods
-  engine.pauseVehicleNow(0, false);
+  engine.setVehiclePausedOnPhysicsThread(0, false);
   engine.submitCommand(0, periodCommand(0, 0));
   EXPECT_TRUE(pacer.ready(0));
 }
 
 }  // namespace
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -13,7 +13,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -211,5 +211,5 @@ TEST(InputDecoders, WindAndWrenchAreCheckedAndCountedByTheVehicle)
 }
 
 }  // namespace
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -7,7 +7,7 @@
 
 #include "quadcopter_sim/ros/engine/lateness.h"
 
-using quadcopter_sim::ros_layer::LatenessHistogram;
+using quadcopter_sim::ros_adapter::LatenessHistogram;
 
 TEST(LatenessHistogram, EmptyReportsZero)
 {

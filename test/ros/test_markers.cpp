@@ -10,7 +10,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -145,5 +145,5 @@ TEST(AirframeMarkers, ThrustArrowsPointAlongBodyZWithLengthProportionalToThrust)
 }
 
 }  // namespace
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

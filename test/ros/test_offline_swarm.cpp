@@ -36,7 +36,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -644,5 +644,5 @@ TEST(SwarmOffline, ReadsTheSwarmNodesTopicsAndRefusesOtherTypes)
 }
 
 }  // namespace
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

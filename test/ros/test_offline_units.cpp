@@ -20,7 +20,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -261,5 +261,5 @@ TEST(Offline, AnErrorWritingTheBagReachesTheCaller)
 }
 
 }  // namespace
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -17,7 +17,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -274,5 +274,5 @@ TEST(ParameterTable, DocsTablesAreGeneratedFromTheTables)
 }
 
 }  // namespace
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -18,7 +18,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -319,5 +319,5 @@ TEST(FleetStatus, TheSummaryTakesTheFirstThatHolds)
 }
 
 }  // namespace
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -11,7 +11,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -393,5 +393,5 @@ TEST(SimulatorConfig, UnknownKeysAreFound)
 }
 
 }  // namespace
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -11,7 +11,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -335,5 +335,5 @@ TEST(SwarmConfig, OverlayMergesMapsAndReplacesTheRest)
 }
 
 }  // namespace
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

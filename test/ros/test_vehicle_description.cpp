@@ -14,7 +14,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -169,5 +169,5 @@ TEST(SwarmStepHook, RunsInputsOnThePhysicsThreadAtTheirStepAndCountsAppliedDistu
 }
 
 }  // namespace
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -9,7 +9,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -272,5 +272,5 @@ std::string describeControllerConfig(const ControllerConfig& config, const std::
   return out.str();
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -7,7 +7,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 std::map<std::string, double> gainKnobs(const ControllerGains& gains)
 {
@@ -83,5 +83,5 @@ void ControllerReconfigure::onRequest(ControllerReconfigureConfig& config, std::
   setReconfigureValues(&config, after);  // report what is in effect: the old value of a rejected knob
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

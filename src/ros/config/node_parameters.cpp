@@ -4,7 +4,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 XmlRpc::XmlRpcValue parameterTree(const std::string& ns)
 {
@@ -20,5 +20,5 @@ void warnUnknownParameters(const std::vector<std::string>& keys, const NamedLog&
     log.warn("%signoring unknown parameter %s (a typo?)", prefix.c_str(), key.c_str());
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

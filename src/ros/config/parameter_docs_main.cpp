@@ -14,10 +14,10 @@
 
 namespace
 {
-using quadcopter_sim::ros_layer::controllerParameterTable;
-using quadcopter_sim::ros_layer::ParameterTable;
-using quadcopter_sim::ros_layer::simulatorParameterTable;
-using quadcopter_sim::ros_layer::swarmParameterTable;
+using quadcopter_sim::ros_adapter::controllerParameterTable;
+using quadcopter_sim::ros_adapter::ParameterTable;
+using quadcopter_sim::ros_adapter::simulatorParameterTable;
+using quadcopter_sim::ros_adapter::swarmParameterTable;
 
 bool replaceBetween(std::string* text, const std::string& name, const std::string& content)
 {

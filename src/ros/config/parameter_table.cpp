@@ -7,7 +7,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -603,5 +603,5 @@ bool ParameterReader::readVector(const std::string& key, int size, std::vector<d
   return true;
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -9,7 +9,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -388,5 +388,5 @@ std::string describeSimulatorConfig(const SimulatorConfig& config)
   return out.str();
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -7,7 +7,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 SimulatorKnobs checkSimulatorKnobs(const SimulatorKnobs& current, const SimulatorKnobs& requested, double max_wind,
                                    const std::string& ns, std::vector<ConfigProblem>* problems)
@@ -117,5 +117,5 @@ void SimulatorReconfigure::onRequest(SimulatorReconfigureConfig& config, std::ui
   toReconfigureConfig(knobs_, &config);  // report what is in effect: the old value of a rejected knob
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -12,7 +12,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -540,5 +540,5 @@ SwarmVehicleSetup toSwarmVehicleSetup(const SwarmVehicleConfig& vehicle, bool of
   return setup;
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -8,7 +8,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -116,5 +116,5 @@ XmlRpc::XmlRpcValue loadYamlFiles(const std::vector<std::string>& files)
   return tree;
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -16,7 +16,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -72,7 +72,7 @@ Engine::Engine(std::vector<Vehicle> vehicles, std::vector<VehicleDescription> de
   for (const VehicleDescription& d : descriptions_)
     logs_.emplace_back(d.ns);
   // The grouping: the first vehicle of each distinct set of rates founds a group.
-  group_of_.assign(vehicles_.size(), 0);
+  group_of_vehicle_.assign(vehicles_.size(), 0);
   std::vector<std::size_t> founders;
   for (std::size_t i = 0; i < vehicles_.size(); ++i)
   {
@@ -81,9 +81,9 @@ Engine::Engine(std::vector<Vehicle> vehicles, std::vector<VehicleDescription> de
       ++g;
     if (g == founders.size())
       founders.push_back(i);
-    group_of_[i] = g;
+    group_of_vehicle_[i] = g;
   }
-  founders_ = std::move(founders);
+  first_of_group_ = std::move(founders);
   rebuildSchedules();
   group_due_.resize(schedules_.size());
   output_.vehicles.resize(vehicles_.size());
@@ -102,7 +102,7 @@ Engine::~Engine()
 void Engine::rebuildSchedules()
 {
   schedules_.clear();
-  for (std::size_t founder : founders_)
+  for (std::size_t founder : first_of_group_)
   {
     OutputRates rates = vehicles_[founder].config().outputs;
     rates.markers = options_.markers_rate;
@@ -156,7 +156,7 @@ void Engine::submitCommand(std::size_t vehicle, const Eigen::Vector4d& command)
   // Only a command the vehicle will take advances a lockstep period; the check reads
   // the vehicle's configuration only, which nothing changes after construction.
   if (pacer && pacer->lockstep())
-    input.period = vehicles_[vehicle].checkCommand(command).applied();
+    input.advances_period = vehicles_[vehicle].checkCommand(command).applied();
   const bool wake = pacer && pacer->wakeFor(input);
   queue_.push(std::move(input),
               [pacer](const EngineInput& in, std::uint64_t open) { return pacer ? pacer->stamp(in, open) : open; },
@@ -211,7 +211,7 @@ void Engine::apply(EngineInput& input, std::uint64_t step)
     return;
   }
   Vehicle& v = vehicles_[input.vehicle];
-  if (input.period && v.paused())
+  if (input.advances_period && v.paused())
   {
     // Lockstep: a period's command of a paused vehicle is for a period of its own that
     // has not come yet; the pacer queues it again when the vehicle runs again.
@@ -299,7 +299,7 @@ void Engine::emit(std::uint64_t step, const std::chrono::steady_clock::time_poin
   for (std::size_t i = 0; i < vehicles_.size(); ++i)
   {
     VehicleOutput& out = output_.vehicles[i];
-    out.due = group_due_[group_of_[i]];
+    out.due = group_due_[group_of_vehicle_[i]];
     out.due.clock = false;
     if (vehicles_[i].paused())
       out.due = DueOutputs();  // held: nothing of its own, no sample drawn
@@ -431,7 +431,7 @@ void Engine::applyDue()
   }
 }
 
-void Engine::pauseNow(bool paused)
+void Engine::setPausedOnPhysicsThread(bool paused)
 {
   if (paused_ == paused)
     return;
@@ -441,7 +441,7 @@ void Engine::pauseNow(bool paused)
   logs_.front().info("%s", paused ? "paused" : "running");
 }
 
-void Engine::pauseVehicleNow(std::size_t vehicle, bool paused)
+void Engine::setVehiclePausedOnPhysicsThread(std::size_t vehicle, bool paused)
 {
   Vehicle& v = vehicles_.at(vehicle);
   if (v.paused() == paused)
@@ -463,7 +463,7 @@ std::vector<Engine::Queue::Entry> Engine::takeHeldCommands(std::size_t vehicle)
   return taken;
 }
 
-void Engine::enableMarkers(bool on)
+void Engine::setMarkersEnabledOnPhysicsThread(bool on)
 {
   if (markers_ == on)
     return;
@@ -483,7 +483,7 @@ void Engine::setPaused(bool paused, double timeout)
   call<bool>(
       [paused](Engine& engine)
       {
-        engine.pauseNow(paused);
+        engine.setPausedOnPhysicsThread(paused);
         return true;
       },
       timeout);
@@ -494,7 +494,7 @@ void Engine::setVehiclePaused(std::size_t vehicle, bool paused, double timeout)
   call<bool>(
       [vehicle, paused](Engine& engine)
       {
-        engine.pauseVehicleNow(vehicle, paused);
+        engine.setVehiclePausedOnPhysicsThread(vehicle, paused);
         return true;
       },
       timeout, vehicle);
@@ -532,7 +532,7 @@ void Engine::setMarkersEnabled(bool on)
   call<bool>(
       [on](Engine& engine)
       {
-        engine.enableMarkers(on);
+        engine.setMarkersEnabledOnPhysicsThread(on);
         return true;
       });
 }
@@ -549,5 +549,5 @@ void Engine::setNoiseEnabled(bool on)
       });
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -6,7 +6,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -87,5 +87,5 @@ void ExternalClockPacer::run(Engine& engine, const std::atomic<bool>& running)
   }
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -7,7 +7,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 LockstepPacer::LockstepPacer(std::uint64_t period_steps, std::size_t vehicles, bool clock_per_period)
   : period_steps_(std::max<std::uint64_t>(1, period_steps))
@@ -30,7 +30,7 @@ void LockstepPacer::setNeedsCommand(const std::vector<bool>& needs_command)
 
 std::uint64_t LockstepPacer::stamp(const EngineInput& input, std::uint64_t open)
 {
-  if (input.kind != EngineInput::Kind::kCommand || !input.period || input.vehicle >= next_period_.size() ||
+  if (input.kind != EngineInput::Kind::kCommand || !input.advances_period || input.vehicle >= next_period_.size() ||
       !needs_command_[input.vehicle])
     return open;
   // `open` is the start of the period that runs next (the physics thread commits
@@ -78,7 +78,7 @@ void LockstepPacer::onVehiclePause(Engine& engine, std::size_t vehicle, bool pau
     return;
   }
   const auto own = [vehicle](const Engine::Queue::Entry& e)
-  { return e.input.kind == EngineInput::Kind::kCommand && e.input.period && e.input.vehicle == vehicle; };
+  { return e.input.kind == EngineInput::Kind::kCommand && e.input.advances_period && e.input.vehicle == vehicle; };
   std::vector<Engine::Queue::Entry> held = engine.takeHeldCommands(vehicle);
   engine.queue().restampIf(own, std::move(held),
                            [&](std::vector<Engine::Queue::Entry>& waiting)
@@ -108,7 +108,7 @@ void LockstepPacer::onReset(Engine& engine, std::size_t vehicle)
   std::vector<Engine::Queue::Entry> dropped;
   engine.queue().removeIf(
       [vehicle](const Engine::Queue::Entry& e)
-      { return e.input.kind == EngineInput::Kind::kCommand && e.input.period && e.input.vehicle == vehicle; },
+      { return e.input.kind == EngineInput::Kind::kCommand && e.input.advances_period && e.input.vehicle == vehicle; },
       &dropped);
   (void)engine.takeHeldCommands(vehicle);  // those of a paused vehicle, as the queued ones
   engine.queue().locked(
@@ -145,5 +145,5 @@ void LockstepPacer::run(Engine& engine, const std::atomic<bool>& running)
   }
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

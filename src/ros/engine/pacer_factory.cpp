@@ -10,7 +10,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 Pacing pacingOf(const SimulatorConfig& config)
 {
@@ -44,5 +44,5 @@ std::unique_ptr<Pacer> makePacer(const SimulatorConfig& config, const ros::NodeH
   return makePacer(pacingOf(config), config, nh, engine);
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -5,7 +5,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 SwarmStepHook::SwarmStepHook(SwarmCoupling* coupling, Engine* engine) : coupling_(coupling), engine_(engine)
 {
@@ -52,5 +52,5 @@ void SwarmStepHook::afterStep(std::vector<Vehicle>& vehicles)
   }
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

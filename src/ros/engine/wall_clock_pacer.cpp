@@ -10,7 +10,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 double WallClockPacer::now()
 {
@@ -172,5 +172,5 @@ void WallClockPacer::run(Engine& engine, const std::atomic<bool>& running)
       });
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

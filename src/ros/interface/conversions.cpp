@@ -9,7 +9,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -227,5 +227,5 @@ bool velocityFromTwist(const geometry_msgs::Twist& twist, VelocityFrame frame, V
   return true;
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

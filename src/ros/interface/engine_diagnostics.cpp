@@ -4,7 +4,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -201,5 +201,5 @@ EngineDiagnostics::EngineDiagnostics(const ros::NodeHandle& nh, const ros::NodeH
                                                [this](const ros::WallTimerEvent&) { updater_->force_update(); });
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -6,7 +6,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -162,5 +162,5 @@ InputResult runDisturbance(Vehicle& vehicle, const NamedLog& log, const char* lo
   return result;
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -8,7 +8,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -89,5 +89,5 @@ bool NamedLog::allow(Throttle kind, double period) const
   return true;
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -4,7 +4,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 const std::array<SwarmTopic, kSwarmTopicCount>& allSwarmTopics()
 {
@@ -140,5 +140,5 @@ InputResult runDisturbance(Vehicle& vehicle, const NamedLog& log, SwarmTopic top
   return runDisturbance(vehicle, log, topic == SwarmTopic::kWind ? kWindLogName : kWrenchLogName, input);
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

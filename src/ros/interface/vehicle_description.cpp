@@ -5,7 +5,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -85,5 +85,5 @@ std::string startupLine(const SwarmConfig& config, const std::string& pacing)
          recordingOf(config.record.path);
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

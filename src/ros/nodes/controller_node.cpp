@@ -12,7 +12,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -215,5 +215,5 @@ void ControllerNode::onOdometry(const nav_msgs::Odometry::ConstPtr& message)
       toRotorSpeeds(output.rotor_speeds, message->header.stamp, message->child_frame_id)));
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -10,7 +10,7 @@ int main(int argc, char** argv)
   ros::NodeHandle private_nh("~");
   try
   {
-    quadcopter_sim::ros_layer::ControllerNode node(nh, private_nh);
+    quadcopter_sim::ros_adapter::ControllerNode node(nh, private_nh);
     ros::spin();
   }
   catch (const std::exception& e)  // ParameterError when the configuration is invalid

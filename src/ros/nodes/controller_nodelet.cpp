@@ -9,7 +9,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 class ControllerNodelet : public nodelet::Nodelet
 {
@@ -30,7 +30,7 @@ class ControllerNodelet : public nodelet::Nodelet
 
   std::unique_ptr<ControllerNode> node_;
 };
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim
 
-PLUGINLIB_EXPORT_CLASS(quadcopter_sim::ros_layer::ControllerNodelet, nodelet::Nodelet)
+PLUGINLIB_EXPORT_CLASS(quadcopter_sim::ros_adapter::ControllerNodelet, nodelet::Nodelet)

@@ -16,7 +16,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -228,5 +228,5 @@ std::string SimulatorNode::setMarkersEnabled(bool enabled)
       });
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

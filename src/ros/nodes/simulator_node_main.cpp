@@ -10,14 +10,14 @@ int main(int argc, char** argv)
   ros::NodeHandle private_nh("~");
   try
   {
-    quadcopter_sim::ros_layer::SimulatorNode node(nh, private_nh);
+    quadcopter_sim::ros_adapter::SimulatorNode node(nh, private_nh);
     ros::AsyncSpinner spinner(1);  // callbacks on their own thread; physics on the node's thread
     spinner.start();
     node.start();
     ros::waitForShutdown();
     node.stop();
   }
-  catch (const quadcopter_sim::ros_layer::ParameterError& e)
+  catch (const quadcopter_sim::ros_adapter::ParameterError& e)
   {
     ROS_FATAL("quadcopter_sim: %s", e.what());
     return 2;

@@ -8,7 +8,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 class SimulatorNodelet : public nodelet::Nodelet
 {
@@ -31,7 +31,7 @@ class SimulatorNodelet : public nodelet::Nodelet
 
   std::unique_ptr<SimulatorNode> node_;
 };
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim
 
-PLUGINLIB_EXPORT_CLASS(quadcopter_sim::ros_layer::SimulatorNodelet, nodelet::Nodelet)
+PLUGINLIB_EXPORT_CLASS(quadcopter_sim::ros_adapter::SimulatorNodelet, nodelet::Nodelet)

@@ -17,14 +17,14 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_nh)
   : nh_(nh)
   , private_nh_(private_nh)
   , config_(loadOrThrow<SwarmConfig>(private_nh, loadSwarmConfig, unknownSwarmKeys, NamedLog("swarm"),
                                      "quadcopter_sim swarm: "))
-  , timing_(config_.vehicles.front().simulator)
+  , swarm_wide_(config_.vehicles.front().simulator)
   , setups_(toSwarmVehicleSetups(config_))
   , coupling_(setups_, config_.contacts)
   , decoder_(config_, setups_)
@@ -40,10 +40,10 @@ SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_n
     odometry_sensor = odometry_sensor || v.simulator.odometry_sensor_enabled;
   }
   EngineOptions options;
-  options.clock = timing_.publish_clock;
-  options.clock_rate = timing_.clock_rate;
-  options.markers = timing_.markers_enabled;
-  options.markers_rate = timing_.markers_rate;
+  options.clock = swarm_wide_.publish_clock;
+  options.clock_rate = swarm_wide_.clock_rate;
+  options.markers = swarm_wide_.markers_enabled;
+  options.markers_rate = swarm_wide_.markers_rate;
   try
   {
     engine_ = std::make_unique<Engine>(makeVehicles(setups_), descriptions, options);
@@ -53,12 +53,12 @@ SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_n
     throw ParameterError(error.what());
   }
   PublisherSinkOptions sink_options;
-  sink_options.queue_size = timing_.output_queue_size;
+  sink_options.queue_size = swarm_wide_.output_queue_size;
   sink_options.odometry_sensor = odometry_sensor;
-  sink_options.markers = timing_.markers_enabled;
+  sink_options.markers = swarm_wide_.markers_enabled;
   sink_options.markers_topic = "markers";  // on the private handle: ~markers, one array for every airframe
-  sink_options.clock = timing_.publish_clock;
-  sink_options.publisher_thread = !timing_.lockstep;  // real time: publish beside the physics thread
+  sink_options.clock = swarm_wide_.publish_clock;
+  sink_options.publisher_thread = !swarm_wide_.lockstep;  // real time: publish beside the physics thread
   sink_ = std::make_unique<RosPublisherSink>(handles, private_nh_, descriptions, sink_options);
   engine_->addSink(sink_.get());
   if (!config_.record.path.empty())  // the own recording: every vehicle into one bag
@@ -76,7 +76,7 @@ SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_n
         contacts_pub_.publish(message);
       });
 
-  pacer_ = makePacer(timing_, nh_, engine_.get());
+  pacer_ = makePacer(swarm_wide_, nh_, engine_.get());
   // Lockstep: the vehicles flown by their in-process controllers have their command
   // source inside; the others pace the periods (the loader refuses a swarm without any).
   for (const SwarmVehicleConfig& v : config_.vehicles)
@@ -89,8 +89,8 @@ SwarmNode::SwarmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_n
     lockstep->setNeedsCommand(needs_command);
   }
   engine_->setPacer(pacer_.get());
-  if (timing_.start_paused)
-    engine_->post([](Engine& e) { e.pauseNow(true); }, false);
+  if (swarm_wide_.start_paused)
+    engine_->post([](Engine& e) { e.setPausedOnPhysicsThread(true); }, false);
 
   // A vehicle's reset also resets its in-process controller and its contacts.
   services_ = std::make_unique<VehicleServices>(engine_.get(),
@@ -322,5 +322,5 @@ void SwarmNode::diagnose(EngineReport& report, diagnostic_updater::DiagnosticSta
   report.addLatenessValues(status);
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -10,14 +10,14 @@ int main(int argc, char** argv)
   ros::NodeHandle private_nh("~");
   try
   {
-    quadcopter_sim::ros_layer::SwarmNode node(nh, private_nh);
+    quadcopter_sim::ros_adapter::SwarmNode node(nh, private_nh);
     ros::AsyncSpinner spinner(1);  // callbacks only queue inputs; physics on the node's thread
     spinner.start();
     node.start();
     ros::waitForShutdown();
     node.stop();
   }
-  catch (const quadcopter_sim::ros_layer::ParameterError& e)
+  catch (const quadcopter_sim::ros_adapter::ParameterError& e)
   {
     ROS_FATAL("quadcopter_sim swarm: %s", e.what());
     return 2;

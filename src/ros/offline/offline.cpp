@@ -35,7 +35,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -490,5 +490,5 @@ OfflineSummary runSwarmOffline(const SwarmConfig& config, const std::vector<Swar
                  [&](BagSink* sink) { return simulateSwarm(config, inputs, options, vehicles, sink); });
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

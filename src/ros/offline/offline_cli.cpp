@@ -19,7 +19,7 @@ namespace po = boost::program_options;
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 void addCommonOptions(po::options_description* options, OfflineCommandLine* line, const std::string& default_ns,
                       const std::string& commands_bag, const std::string& ns)
@@ -163,5 +163,5 @@ bool reportProblems(const std::string& name, const std::vector<ConfigProblem>& p
   return true;
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

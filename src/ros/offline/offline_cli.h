@@ -19,7 +19,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 struct OfflineCommandLine
 {
@@ -76,5 +76,5 @@ int runTool(const std::string& name, int argc, char** argv, const boost::program
 /// are any.
 bool reportProblems(const std::string& name, const std::vector<ConfigProblem>& problems);
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -13,7 +13,7 @@
 #include "quadcopter_sim/ros/offline/offline.h"
 
 namespace po = boost::program_options;
-using namespace quadcopter_sim::ros_layer;
+using namespace quadcopter_sim::ros_adapter;
 
 namespace
 {

@@ -20,7 +20,7 @@
 #include "quadcopter_sim/ros/config/swarm_config.h"
 
 namespace po = boost::program_options;
-using namespace quadcopter_sim::ros_layer;
+using namespace quadcopter_sim::ros_adapter;
 using quadcopter_sim::CommandLevel;
 
 namespace

@@ -22,7 +22,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 VehicleBagTopics VehicleBagTopics::under(const std::string& ns)
 {
@@ -346,5 +346,5 @@ void BagSink::finish()
   impl_->finish();
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -12,7 +12,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -454,5 +454,5 @@ void BagWriter::writeChunk()
   chunk_open_ = false;
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -9,7 +9,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 void DirectPublisher::Latched::push(const ros::SubscriberLinkPtr& link)
 {
@@ -98,5 +98,5 @@ void DirectPublisher::fallBack() const
   }
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

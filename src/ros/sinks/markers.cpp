@@ -6,7 +6,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 namespace
 {
@@ -115,5 +115,5 @@ visualization_msgs::MarkerArray airframeMarkers(const State& state, const Parame
   return array;
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -15,7 +15,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 RosPublisherSink::RosPublisherSink(const std::vector<ros::NodeHandle>& vehicle_handles, const ros::NodeHandle& shared,
                                    std::vector<VehicleDescription> vehicles, const PublisherSinkOptions& options)
@@ -160,5 +160,5 @@ void RosPublisherSink::publish(const StepOutput& out)
   flushMarks();
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -9,7 +9,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 ThreadedSink::ThreadedSink(OutputSink* inner, std::size_t depth) : inner_(inner), ring_(std::max<std::size_t>(depth, 1))
 {
@@ -92,5 +92,5 @@ std::size_t ThreadedSink::waits() const
   return waits_;
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

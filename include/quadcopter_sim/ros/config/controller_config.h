@@ -25,7 +25,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 /// The controller node's configuration.
 struct ControllerConfig
@@ -79,5 +79,5 @@ std::vector<std::string> unknownControllerKeys(const XmlRpc::XmlRpcValue& privat
 /// `private_ns`, "a" inside `node_ns`. No trailing slash.
 std::string resolveVehicleNamespace(const std::string& name, const std::string& node_ns, const std::string& private_ns);
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -20,7 +20,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 /// The gains after a request: `requested` maps knob names ("position_kp_xy") to
 /// values; each one that differs from `current` is checked against the controller's
@@ -52,5 +52,5 @@ class ControllerReconfigure
   std::string ns_;
 };
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

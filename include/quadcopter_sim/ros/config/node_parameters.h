@@ -15,7 +15,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 /// The parameter tree of the namespace `ns` (resolved), or an empty tree when nothing
 /// is set there: every key then takes its default.
@@ -40,5 +40,5 @@ Config loadOrThrow(const ros::NodeHandle& private_nh, Load load, Unknown unknown
   return config;
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -22,7 +22,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 /// One bad key, named by its fully resolved name (e.g. "/quadcopter/sim/mass").
 struct ConfigProblem
@@ -250,5 +250,5 @@ const ParameterTable& controllerVehicleParameterTable();
 /// record/* are read by their own rules (swarm_config.h, own_recording.h).
 const ParameterTable& swarmParameterTable();
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

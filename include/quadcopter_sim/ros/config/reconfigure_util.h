@@ -9,7 +9,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 /// The dynamic_reconfigure name of a parameter key: "position/kp_xy" -> "position_kp_xy".
 inline std::string reconfigureName(std::string key)
@@ -64,5 +64,5 @@ void setReconfigureValues(Config* config, const std::map<std::string, double>& d
   config->__fromMessage__(message);
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -20,7 +20,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 /// The node's configuration: the core's parameters plus timing, frames and the
 /// initial state. Units in brackets.
@@ -96,5 +96,5 @@ std::vector<std::string> unknownKeys(const XmlRpc::XmlRpcValue& tree, const std:
 /// sqrt(m g / (4 k)) (eq. 7 with T = m g).
 std::string describeSimulatorConfig(const SimulatorConfig& config);
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -21,7 +21,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 /// The simulator's run-time knobs.
 struct SimulatorKnobs
@@ -75,5 +75,5 @@ class SimulatorReconfigure
 void toReconfigureConfig(const SimulatorKnobs& knobs, SimulatorReconfigureConfig* config);
 SimulatorKnobs fromReconfigureConfig(const SimulatorReconfigureConfig& config);
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

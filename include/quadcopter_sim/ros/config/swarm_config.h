@@ -34,7 +34,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 struct SwarmVehicleConfig
 {
@@ -89,5 +89,5 @@ SwarmVehicleSetup toSwarmVehicleSetup(const SwarmVehicleConfig& vehicle, bool of
 /// toSwarmVehicleSetup() of every vehicle, in order.
 std::vector<SwarmVehicleSetup> toSwarmVehicleSetups(const SwarmConfig& config, bool offline = false);
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

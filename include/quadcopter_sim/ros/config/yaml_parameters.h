@@ -9,7 +9,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 /// Reads `files` in order, later files overriding earlier ones key by key (maps
 /// are merged, as `rosparam load` does). Throws std::runtime_error naming the file
@@ -19,5 +19,5 @@ XmlRpc::XmlRpcValue loadYamlFiles(const std::vector<std::string>& files);
 /// Parses one YAML document given as text (for tests).
 XmlRpc::XmlRpcValue parseYaml(const std::string& text);
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -34,7 +34,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 class Engine;
 class Pacer;
@@ -53,7 +53,7 @@ struct EngineInput
   std::size_t vehicle = 0;
   Eigen::Vector4d command = Eigen::Vector4d::Zero();
   /// Lockstep: a command that the vehicle will take, so it advances a period.
-  bool period = false;
+  bool advances_period = false;
   std::function<void(Engine&)> call;
 };
 
@@ -175,13 +175,13 @@ class Engine
   bool anyDue(std::uint64_t step) const;
   bool paused() const { return paused_; }
   /// Pauses or resumes (physics thread; the services go through setPaused()).
-  void pauseNow(bool paused);
+  void setPausedOnPhysicsThread(bool paused);
   /// Pauses or resumes one vehicle (physics thread; the services go through
   /// setVehiclePaused()). The others and the clock run on; the paused vehicle is held
   /// (Vehicle::setPaused()) and publishes nothing. Its inputs are taken as always; in
   /// lockstep its period commands wait (takeHeldCommands()) and the pacer hands them out
   /// when it runs again (Pacer::onVehiclePause()).
-  void pauseVehicleNow(std::size_t vehicle, bool paused);
+  void setVehiclePausedOnPhysicsThread(std::size_t vehicle, bool paused);
   /// Lockstep: takes vehicle `vehicle`'s period commands that came due while it was
   /// paused (in their order, with their steps).
   std::vector<Queue::Entry> takeHeldCommands(std::size_t vehicle);
@@ -199,7 +199,7 @@ class Engine
   const NamedLog& log(std::size_t i) const { return logs_[i]; }
   bool markersEnabled() const { return markers_; }
   /// Physics thread: markers on or off from the next output step.
-  void enableMarkers(bool on);
+  void setMarkersEnabledOnPhysicsThread(bool on);
 
   // --- any thread: the runtime setters (dynamic_reconfigure) -------------------------
   /// Pause or resume at the step due now; returns once it took effect (throws
@@ -269,8 +269,8 @@ class Engine
   /// Vehicles with equal output rates share one schedule: the outputs due are found
   /// once per group and step, not once per vehicle.
   std::vector<OutputSchedule> schedules_;
-  std::vector<std::size_t> founders_;  ///< the first vehicle of each group
-  std::vector<std::size_t> group_of_;
+  std::vector<std::size_t> first_of_group_;  ///< the first vehicle of each group
+  std::vector<std::size_t> group_of_vehicle_;
   std::vector<DueOutputs> group_due_;
   StepOutput output_;
   Counters counters_;
@@ -287,5 +287,5 @@ class Engine
 /// lockstep and offline the commands are the schedule).
 VehicleConfig vehicleConfig(const SimulatorConfig& config, bool lockstep);
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -19,7 +19,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 class ExternalClockPacer : public Pacer
 {
@@ -48,5 +48,5 @@ class ExternalClockPacer : public Pacer
   bool have_reference_ = false;
 };
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

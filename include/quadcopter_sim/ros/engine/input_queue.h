@@ -22,7 +22,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 template <class Input>
 class InputQueue
@@ -197,5 +197,5 @@ class InputQueue
   bool woken_ = false;
 };
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -10,7 +10,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 /// Counts latenesses in 1 us bins from 0 to kBins - 1 us; later ones go to an
 /// overflow bin, and the exact maximum is kept. Early (negative) values count as 0.
@@ -58,5 +58,5 @@ class LatenessHistogram
   double max_us_ = 0.0;
 };
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -10,7 +10,7 @@
 // (setNeedsCommand()). With no vehicle that needs a command nothing would pace the
 // run; the swarm's loader refuses that configuration.
 //
-// A paused vehicle (Engine::pauseVehicleNow()) needs no command while it is held, so it
+// A paused vehicle (Engine::setVehiclePausedOnPhysicsThread()) needs no command while it is held, so it
 // holds no period back. Its commands are for periods of its own time: those queued or
 // arriving while it is paused wait, and when it runs again every one of them moves by
 // the periods it was paused (the first is the command of the period it resumes in).
@@ -26,7 +26,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 class LockstepPacer : public Pacer
 {
@@ -45,7 +45,7 @@ class LockstepPacer : public Pacer
   /// A period's command takes effect at the start of the first period its vehicle
   /// has no command for yet; anything else at once (before the next period).
   std::uint64_t stamp(const EngineInput& input, std::uint64_t open) override;
-  bool wakeFor(const EngineInput& input) const override { return input.period; }
+  bool wakeFor(const EngineInput& input) const override { return input.advances_period; }
   bool lockstep() const override { return true; }
   /// Drops the vehicle's queued periods (they were meant for the state before).
   void onReset(Engine& engine, std::size_t vehicle) override;
@@ -73,5 +73,5 @@ class LockstepPacer : public Pacer
   std::vector<std::uint64_t> paused_at_;
 };
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

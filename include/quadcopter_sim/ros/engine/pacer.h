@@ -13,7 +13,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 class Pacer
 {
@@ -51,7 +51,7 @@ class Pacer
     (void)engine;
     (void)paused;
   }
-  /// One vehicle paused or resumed (Engine::pauseVehicleNow()).
+  /// One vehicle paused or resumed (Engine::setVehiclePausedOnPhysicsThread()).
   virtual void onVehiclePause(Engine& engine, std::size_t vehicle, bool paused)
   {
     (void)engine;
@@ -75,5 +75,5 @@ class Pacer
   virtual double realTimeFactor() const { return 0.0; }
 };
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -13,7 +13,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 enum class Pacing
 {
@@ -34,5 +34,5 @@ std::unique_ptr<Pacer> makePacer(Pacing pacing, const SimulatorConfig& config, c
 /// makePacer(pacingOf(config), ...).
 std::unique_ptr<Pacer> makePacer(const SimulatorConfig& config, const ros::NodeHandle& nh, Engine* engine);
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

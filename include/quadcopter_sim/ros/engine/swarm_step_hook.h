@@ -16,7 +16,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 class SwarmStepHook : public StepHook
 {
@@ -58,5 +58,5 @@ class SwarmStepHook : public StepHook
   std::uint64_t applied_disturbances_ = 0;  ///< physics thread
 };
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -18,7 +18,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 class WallClockPacer : public Pacer
 {
@@ -60,5 +60,5 @@ class WallClockPacer : public Pacer
   bool warned_ = false;
 };
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -21,7 +21,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 /// Ground-truth odometry: pose of `child_frame` in `frame`; twist in the child
 /// (body) frame: linear = R^T d(xi)/dt, angular = nu. Covariances zero (exact).
@@ -82,5 +82,5 @@ bool targetFromAttitudeMessage(const quadcopter_sim::AttitudeTarget& message, do
 /// (angular.x and .y are ignored). False for a non-finite field.
 bool velocityFromTwist(const geometry_msgs::Twist& twist, VelocityFrame frame, VelocityCommand* command);
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -26,13 +26,13 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 /// What /diagnostics shows of one vehicle.
 struct VehicleStatus
 {
   VehicleCounters counters;
-  bool paused = false;          ///< this vehicle alone (Engine::pauseVehicleNow())
+  bool paused = false;          ///< this vehicle alone (Engine::setVehiclePausedOnPhysicsThread())
   bool timed_out = false;       ///< the command watchdog commands its rotors to zero
   double command_age = 0.0;     ///< [s] of its own time since its last accepted command
   std::string bound_excursion;  ///< what is out of the plausibility bounds now ("" = nothing)
@@ -140,5 +140,5 @@ class EngineDiagnostics
   ros::WallTimer timer_;
 };
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -44,7 +44,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 /// The frames a controller message may name: its vehicle's world frame (any message
 /// with a header) and body frame (cmd_vel_stamped only). An empty frame id means the
@@ -124,5 +124,5 @@ constexpr const char* kWrenchLogName = "external wrench";
 /// "<log_name> <reason>"; returns the answer.
 InputResult runDisturbance(Vehicle& vehicle, const NamedLog& log, const char* log_name, const DisturbanceInput& input);
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -13,7 +13,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 class NamedLog
 {
@@ -51,5 +51,5 @@ class NamedLog
   mutable std::chrono::steady_clock::time_point last_[kThrottleCount] {};
 };
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

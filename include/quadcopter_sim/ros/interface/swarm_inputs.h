@@ -35,7 +35,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 /// The input topics of a vehicle of the swarm, under its namespace /<ns>/<name>/.
 enum class SwarmTopic
@@ -106,5 +106,5 @@ InputResult runControllerInput(SwarmCoupling& coupling, const NamedLog& log, std
 /// refusal, throttled; returns the answer.
 InputResult runDisturbance(Vehicle& vehicle, const NamedLog& log, SwarmTopic topic, const DisturbanceInput& input);
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -12,7 +12,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 /// The single vehicle of `config` with its topics under `ns` (resolved, as
 /// VehicleDescription::ns): the frames of `config`, its airframe markers in the
@@ -40,5 +40,5 @@ std::string startupLine(const SimulatorConfig& config, const std::string& pacing
 /// contacts <response or off>[; recording to <path>]".
 std::string startupLine(const SwarmConfig& config, const std::string& pacing);
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -19,7 +19,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 /// Seconds of wall time a service waits for the physics thread.
 constexpr double kServiceTimeout = 5.0;
@@ -59,7 +59,7 @@ class VehicleServices
   bool resetAll() const;
   /// Pauses or resumes the engine (a repeated request changes nothing).
   bool pause(bool paused) const;
-  /// Pauses or resumes vehicle `vehicle` alone (Engine::pauseVehicleNow()).
+  /// Pauses or resumes vehicle `vehicle` alone (Engine::setVehiclePausedOnPhysicsThread()).
   bool pauseVehicle(std::size_t vehicle, bool paused) const;
 
  private:
@@ -73,5 +73,5 @@ class VehicleServices
   std::vector<ros::ServiceServer> servers_;
 };
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -38,7 +38,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 class ControllerNode
 {
@@ -100,5 +100,5 @@ class ControllerNode
   std::unique_ptr<ControllerReconfigure> reconfigure_;
 };
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

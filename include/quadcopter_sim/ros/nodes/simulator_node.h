@@ -25,7 +25,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 class EngineDiagnostics;
 class Pacer;
@@ -101,5 +101,5 @@ class SimulatorNode
   bool started_ = false;
 };
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

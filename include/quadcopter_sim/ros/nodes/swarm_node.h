@@ -46,7 +46,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 class SwarmNode
 {
@@ -87,7 +87,9 @@ class SwarmNode
   ros::NodeHandle nh_;
   ros::NodeHandle private_nh_;
   SwarmConfig config_;
-  const SimulatorConfig& timing_;  ///< the time keys (every vehicle has the same; the loader checks)
+  /// Vehicle 0's config, read for the swarm-wide keys (time, markers, output queue):
+  /// every vehicle has the same values, the loader checks.
+  const SimulatorConfig& swarm_wide_;
   std::vector<SwarmVehicleSetup> setups_;
   SwarmCoupling coupling_;  ///< physics thread only
   SwarmInputDecoder decoder_;  ///< messages into inputs (the swarm offline's too)
@@ -112,5 +114,5 @@ class SwarmNode
   std::unique_ptr<EngineDiagnostics> diagnostics_;
 };
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

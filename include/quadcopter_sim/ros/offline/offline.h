@@ -37,7 +37,7 @@ class Bag;
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 class BagWriter;
 
@@ -211,5 +211,5 @@ SwarmInputs readSwarmInputsFromBag(const std::string& path, const SwarmConfig& c
 OfflineSummary runSwarmOffline(const SwarmConfig& config, const std::vector<SwarmInput>& inputs,
                                const OfflineOptions& options, const OfflineOutput& output);
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

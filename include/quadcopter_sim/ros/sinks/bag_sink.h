@@ -23,7 +23,7 @@ class Bag;
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 class BagWriter;
 
@@ -43,7 +43,7 @@ struct BagSinkOptions
   /// The MarkerArray topic (every vehicle's airframe in one message).
   std::string markers_topic = "markers";
   /// Which streams are recorded (a stream must also be due to be written); by
-  /// default those the offline tool has always written.
+  /// default odom, imu, tf, rotor_speeds and odometry_sensor (not /clock, not markers).
   DueOutputs streams = [] {
     DueOutputs s;
     s.odom = s.imu = s.tf = s.rotor_speeds = s.odometry_sensor = true;
@@ -80,5 +80,5 @@ class BagSink : public OutputSink
   std::uint64_t messages_ = 0;
 };
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

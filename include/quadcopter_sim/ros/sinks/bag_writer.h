@@ -46,7 +46,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 class BagWriter;
 
@@ -204,5 +204,5 @@ class BagWriter
   ChunkInfo chunk_;
 };
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

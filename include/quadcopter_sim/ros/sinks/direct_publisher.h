@@ -63,7 +63,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 class DirectPublisher
 {
@@ -177,5 +177,5 @@ void DirectPublisher::publish(const boost::shared_ptr<M>& message) const
   }
 }
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -13,7 +13,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 /// Marker ids of airframeMarkers(), one marker each.
 enum AirframeMarkerId : int
@@ -42,5 +42,5 @@ visualization_msgs::MarkerArray airframeMarkers(const State& state, const Parame
 /// 2 on -y, 3 on -x, 4 on +y, at distance l.
 Eigen::Vector3d rotorPosition(int index, double arm_length);
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -21,7 +21,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 /// Who a vehicle is to the sinks: names and frames, fixed for the engine's life.
 struct VehicleDescription
@@ -91,5 +91,5 @@ class OutputSink
   virtual void finish() {}
 };
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

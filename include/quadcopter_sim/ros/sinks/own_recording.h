@@ -19,7 +19,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 class BagSink;
 class BagWriter;
@@ -78,5 +78,5 @@ class OwnRecording
   std::unique_ptr<OutputSink> guarded_;  ///< the bag sink, guarded: a write error stops the recording only
 };
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

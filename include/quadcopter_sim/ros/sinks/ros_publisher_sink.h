@@ -18,7 +18,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 struct PublisherSinkOptions
 {
@@ -81,5 +81,5 @@ class RosPublisherSink : public OutputSink
   std::unique_ptr<ThreadedSink> thread_;  ///< last: it ends (drained) before the publishers go
 };
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim

@@ -23,7 +23,7 @@
 
 namespace quadcopter_sim
 {
-namespace ros_layer
+namespace ros_adapter
 {
 class ThreadedSink : public OutputSink
 {
@@ -64,5 +64,5 @@ class ThreadedSink : public OutputSink
   std::thread thread_;
 };
 
-}  // namespace ros_layer
+}  // namespace ros_adapter
 }  // namespace quadcopter_sim
