@@ -48,7 +48,8 @@ from geometry_msgs.msg import PoseStamped
 
 PHYSICS_RATE = 1000.0
 SPACING = 2.0
-BATCH = 4  # setpoint topics advertised at a time (below rospy's listen backlog of 5)
+BATCH = 4  # setpoint topics advertised at a time per process (below rospy's listen backlog of 5)
+WORKERS = 8  # processes advertising the setpoints at once
 TICKS = os.sysconf("SC_CLK_TCK")
 
 
@@ -168,20 +169,23 @@ def measure(count, duration, diagnostics, binary=None, profile=None, sensors=Fal
             time.sleep(0.2)
         if diagnostics.get() is None:
             raise RuntimeError("the swarm of %d did not come up" % count)
-        # The setpoints in batches, each connected before the next is advertised: rospy
-        # accepts connections with a listen backlog of 5, so hundreds of subscriptions
-        # connecting at once to one rospy node lose their SYNs and come back only after
-        # TCP's retransmission back-off (minutes for the last of them).
-        for first in range(0, count, BATCH):
-            batch = []
-            for i in range(first, min(count, first + BATCH)):
-                p = rospy.Publisher("/uav%d/setpoint" % i, PoseStamped, queue_size=1, latch=True)
-                p.publish(hover_setpoint(i, count))
-                batch.append(p)
-            batch_deadline = time.monotonic() + 30.0
-            while time.monotonic() < batch_deadline and any(p.get_num_connections() == 0 for p in batch):
-                time.sleep(0.01)
-            publishers.extend(batch)
+        # The setpoints from WORKERS processes at once, each advertising its share in
+        # batches, each batch connected before its next is advertised: rospy accepts
+        # connections with a listen backlog of 5, so hundreds of subscriptions connecting
+        # at once to one rospy node lose their SYNs and come back only after TCP's
+        # retransmission back-off (minutes for the last of them). One process doing all
+        # of them in turn took more than 11 minutes for 6000 vehicles.
+        started = time.monotonic()
+        workers = [subprocess.Popen([sys.executable, os.path.abspath(__file__), "--setpoints",
+                                     str(w), str(WORKERS), str(count)],
+                                    stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                                    universal_newlines=True)
+                   for w in range(WORKERS)]
+        publishers.extend(workers)
+        for w in workers:
+            if w.stdout.readline().strip() != "ready":
+                raise RuntimeError("a setpoint publisher did not start")
+        sys.stderr.write("  %d vehicles: every setpoint connected after %.1f s\n" % (count, time.monotonic() - started))
         # Warm-up: every vehicle flying before the window opens: each controller has taken
         # its setpoint and armed (the swarm's diagnostics count both), then take-off begun.
         deadline = time.monotonic() + 60.0 + count / 20.0
@@ -226,8 +230,13 @@ def measure(count, duration, diagnostics, binary=None, profile=None, sensors=Fal
     finally:
         if subscriber:
             subscriber.stop()
-        for p in publishers:
-            p.unregister()
+        for w in publishers:  # the setpoint processes: their stdin closed, they end
+            w.stdin.close()
+            try:
+                w.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                w.kill()
+                w.wait()
         if process.poll() is None:
             process.send_signal(signal.SIGINT)
             try:
@@ -242,7 +251,33 @@ def measure(count, duration, diagnostics, binary=None, profile=None, sensors=Fal
     return rate, resets, cpu, (load0 + load1) / 2.0, extra
 
 
+def publish_setpoints(worker, workers, count):
+    """One of the setpoint processes: vehicles worker, worker + workers, ... of `count`,
+    latched, in batches each connected before the next; "ready" on stdout once all are,
+    then held until stdin closes."""
+    rospy.init_node("swarm_setpoints_%d" % worker, anonymous=True, disable_signals=True)
+    mine = list(range(worker, count, workers))
+    publishers = []
+    for first in range(0, len(mine), BATCH):
+        batch = []
+        for i in mine[first:first + BATCH]:
+            p = rospy.Publisher("/uav%d/setpoint" % i, PoseStamped, queue_size=1, latch=True)
+            p.publish(hover_setpoint(i, count))
+            batch.append(p)
+        deadline = time.monotonic() + 30.0
+        while time.monotonic() < deadline and any(p.get_num_connections() == 0 for p in batch):
+            time.sleep(0.01)
+        publishers.extend(batch)
+    print("ready")
+    sys.stdout.flush()
+    sys.stdin.read()
+    rospy.signal_shutdown("done")
+
+
 def main():
+    if len(sys.argv) == 5 and sys.argv[1] == "--setpoints":
+        publish_setpoints(int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4]))
+        return
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--counts", type=int, nargs="+", default=[100, 200, 400, 800, 1000, 1200, 1600])
     parser.add_argument("--duration", type=float, default=15.0, help="wall seconds measured per count")
