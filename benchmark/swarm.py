@@ -15,7 +15,7 @@ unless --subscribe is given.
 
 Usage: benchmark/swarm.py [--counts 100 200 400 800 1000 1200] [--duration 15]
                           [--binary PATH] [--profile PREFIX] [--sensors] [--subscribe]
-                          [--runs N]
+                          [--runs N] [--windows N]
 (from a sourced workspace, with /usr/bin/python3). Prints one table and a summary.
 --binary runs another build of quadcopter_sim_swarm (e.g. a baseline copied aside, with
 LD_LIBRARY_PATH naming its libraries), to compare two builds on the same machine.
@@ -28,6 +28,8 @@ on request) once every vehicle flies: one roscpp process subscribed to /tf and t
 vehicle's odom; the window opens once it receives every vehicle's odom at 100 Hz, and the
 table adds the rates it received over the window and its CPU.
 --runs repeats the list of counts that many times (one master, a fresh swarm per count).
+--windows measures that many consecutive windows on each swarm, one line each (a count keeps
+real time when every window does); a swarm of thousands takes minutes to start.
 """
 import argparse
 import os
@@ -155,14 +157,46 @@ class Subscriber(object):
                 self.process.wait()
 
 
-def measure(count, duration, diagnostics, binary=None, profile=None, sensors=False, subscribe=False):
+def measure_window(count, duration, diagnostics, process, profile, subscriber, window):
+    """One window: the swarm's physics rate, schedule resets, CPU and the load over it."""
+    extra = None
+    t0, d0 = diagnostics.get()
+    if subscriber:
+        s0, sc0 = subscriber.latest(), cpu_seconds(subscriber.process.pid)
+    c0 = cpu_seconds(process.pid)
+    load0 = os.getloadavg()[0]
+    if profile:
+        subprocess.call(["perf", "record", "-q", "-g", "-F", "499", "-p", str(process.pid), "-o",
+                         "%s-%d%s.data" % (profile, count, "-%d" % window if window else ""), "--", "sleep", str(duration)],
+                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    else:
+        time.sleep(duration)
+    t1, d1 = diagnostics.get()
+    c1 = cpu_seconds(process.pid)
+    if subscriber:
+        time.sleep(1.1)  # its next report, after the window
+        s1, sc1 = subscriber.latest(), cpu_seconds(subscriber.process.pid)
+        span = s1[0] - s0[0]
+        extra = ((s1[1] - s0[1]) / span, (s1[2] - s0[2]) / span, (sc1 - sc0) / span)
+    load1 = os.getloadavg()[0]
+    if flying(d1) < count:  # e.g. a controller that timed out and landed in the window
+        raise RuntimeError("only %d of %d vehicles still flying at the end of the window" % (flying(d1), count))
+    rate = (float(d1["physics steps"]) - float(d0["physics steps"])) / (t1 - t0)
+    resets = float(d1["schedule resets"]) - float(d0["schedule resets"])
+    cpu = (c1 - c0) / (t1 - t0)
+    return rate, resets, cpu, (load0 + load1) / 2.0, extra
+
+
+def measure(count, duration, diagnostics, binary=None, profile=None, sensors=False, subscribe=False, windows=1):
+    """The figures of `windows` consecutive windows of `duration` wall seconds on one swarm of
+    `count` vehicles: a list of (rate, resets, cpu, load, extra)."""
     load("/swarm", count, sensors)
     if not binary:
         binary = roslib.packages.find_node("quadcopter_sim", "quadcopter_sim_swarm")[0]
     process = subprocess.Popen([binary, "__name:=swarm"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     publishers = []
     subscriber = None
-    extra = None
+    results = []
     try:
         deadline = time.monotonic() + 60.0 + count / 10.0  # start-up: every topic and service advertised
         while diagnostics.get() is None and time.monotonic() < deadline:
@@ -206,27 +240,8 @@ def measure(count, duration, diagnostics, binary=None, profile=None, sensors=Fal
             sys.stderr.write("  subscriber: %.0f odom/s after %.1f s\n" %
                              (subscriber.odom_rate(), time.monotonic() - started))
         time.sleep(3.0)
-        t0, d0 = diagnostics.get()
-        if subscriber:
-            s0, sc0 = subscriber.latest(), cpu_seconds(subscriber.process.pid)
-        c0 = cpu_seconds(process.pid)
-        load0 = os.getloadavg()[0]
-        if profile:
-            subprocess.call(["perf", "record", "-q", "-g", "-F", "499", "-p", str(process.pid), "-o",
-                             "%s-%d.data" % (profile, count), "--", "sleep", str(duration)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        else:
-            time.sleep(duration)
-        t1, d1 = diagnostics.get()
-        c1 = cpu_seconds(process.pid)
-        if subscriber:
-            time.sleep(1.1)  # its next report, after the window
-            s1, sc1 = subscriber.latest(), cpu_seconds(subscriber.process.pid)
-            span = s1[0] - s0[0]
-            extra = ((s1[1] - s0[1]) / span, (s1[2] - s0[2]) / span, (sc1 - sc0) / span)
-        load1 = os.getloadavg()[0]
-        if flying(d1) < count:  # e.g. a controller that timed out and landed in the window
-            raise RuntimeError("only %d of %d vehicles still flying at the end of the window" % (flying(d1), count))
+        for window in range(windows):
+            results.append(measure_window(count, duration, diagnostics, process, profile, subscriber, window))
     finally:
         if subscriber:
             subscriber.stop()
@@ -245,10 +260,7 @@ def measure(count, duration, diagnostics, binary=None, profile=None, sensors=Fal
                 process.kill()
                 process.wait()
         rosparam.delete_param("/swarm")
-    rate = (float(d1["physics steps"]) - float(d0["physics steps"])) / (t1 - t0)
-    resets = float(d1["schedule resets"]) - float(d0["schedule resets"])
-    cpu = (c1 - c0) / (t1 - t0)
-    return rate, resets, cpu, (load0 + load1) / 2.0, extra
+    return results
 
 
 def publish_setpoints(worker, workers, count):
@@ -286,6 +298,8 @@ def main():
     parser.add_argument("--sensors", action="store_true", help="GNSS, barometer, magnetometer, rangefinder on")
     parser.add_argument("--subscribe", action="store_true", help="one process subscribed to /tf and every odom")
     parser.add_argument("--runs", type=int, default=1, help="repeat the counts this many times")
+    parser.add_argument("--windows", type=int, default=1,
+                        help="consecutive windows measured on each swarm (one line each)")
     args = parser.parse_args()
     port = random.randint(20000, 40000)
     os.environ["ROS_MASTER_URI"] = "http://localhost:%d" % port
@@ -308,22 +322,24 @@ def main():
         for count in [c for _ in range(args.runs) for c in args.counts]:
             diagnostics.latest = None
             try:
-                rate, resets, cpu, load_avg, extra = measure(count, args.duration, diagnostics, args.binary,
-                                                             args.profile, args.sensors, args.subscribe)
+                results = measure(count, args.duration, diagnostics, args.binary, args.profile, args.sensors,
+                                  args.subscribe, args.windows)
             except RuntimeError as error:  # not flying, or not up: no figure for this count
                 lost.append(count)
                 print("%8d  not measured: %s" % (count, error))
                 sys.stdout.flush()
                 time.sleep(2.0)
                 continue
-            ok = rate >= 0.99 * PHYSICS_RATE and resets == 0
-            (kept if ok else lost).append(count)
-            line = "%8d  %17.1f  %15d  %17.1f  %22.1f  %4.1f  %s" % (
-                count, rate, resets, 100.0 * cpu, 1e6 * cpu / count, load_avg, "yes" if ok else "NO")
-            if extra:
-                line += "  %9.0f (%.3f)  %8.1f  %6.1f" % (extra[0], extra[0] / (100.0 * count), extra[1], 100.0 * extra[2])
-            print(line)
-            sys.stdout.flush()
+            for rate, resets, cpu, load_avg, extra in results:
+                ok = rate >= 0.99 * PHYSICS_RATE and resets == 0
+                (kept if ok else lost).append(count)
+                line = "%8d  %17.1f  %15d  %17.1f  %22.1f  %4.1f  %s" % (
+                    count, rate, resets, 100.0 * cpu, 1e6 * cpu / count, load_avg, "yes" if ok else "NO")
+                if extra:
+                    line += "  %9.0f (%.3f)  %8.1f  %6.1f" % (extra[0], extra[0] / (100.0 * count), extra[1],
+                                                              100.0 * extra[2])
+                print(line)
+                sys.stdout.flush()
             time.sleep(2.0)
         below = [c for c in kept if not lost or c < min(lost)]
         print("SUMMARY: real time kept up to %s vehicles; lost at %s" %

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
+#include <ros/topic_manager.h>
 
 #include "quadcopter_sim/ros/sinks/direct_publisher.h"
 #include "ros_test_util.h"
@@ -144,6 +145,55 @@ TEST(DirectPublisher, LiveSubscriberInTheProcessGetsTheMessageItself)
   spinFor(kSettle);
   ASSERT_EQ(got.messages.size(), 1u);
   EXPECT_EQ(got.messages[0].get(), sent.get()) << "copied, not handed over";
+}
+
+TEST(DirectPublisher, LazyPublishBuildsOnlyWhatSomeoneGetsAndKeepsTheSequence)
+{
+  // Not latched, nobody listening: publishLazily() builds no message, and the sequence
+  // number advances as ros::Publisher's does for a message published to nobody; a
+  // latched topic and a topic with a subscriber are always built and sent.
+  ros::NodeHandle nh("~");
+  ros::Publisher plain = nh.advertise<nav_msgs::Odometry>("lazy_plain", 10, false);
+  DirectPublisher direct(nh.advertise<nav_msgs::Odometry>("lazy_direct", 10, false));
+  DirectPublisher latched(nh.advertise<nav_msgs::Odometry>("lazy_latched", 10, true));
+  ASSERT_TRUE(direct.direct());
+  int built = 0;
+  const auto make = [&built](double x)
+  {
+    ++built;
+    return odometry(x);
+  };
+  for (double x : { 1.0, 2.0, 3.0 })
+  {
+    plain.publish(odometry(x));
+    direct.publishLazily([&] { return make(x); });
+  }
+  EXPECT_FALSE(direct.wanted());
+  EXPECT_EQ(built, 0) << "a message was built for nobody";
+  // The publications' sequence numbers (roscpp writes them into the header of what it
+  // serialises): advanced by the three messages to nobody, as ros::Publisher's.
+  const auto sequence = [&nh](const std::string& topic)
+  { return ros::TopicManager::instance()->lookupPublication(nh.resolveName(topic))->getSequence(); };
+  EXPECT_EQ(sequence("lazy_direct"), sequence("lazy_plain"));
+  EXPECT_EQ(sequence("lazy_direct"), 3u);
+  latched.publishLazily([&] { return make(9.0); });
+  EXPECT_TRUE(latched.wanted());
+  EXPECT_EQ(built, 1) << "a latched topic's message must be kept for a late subscriber";
+
+  Received from_plain, from_direct;
+  ros::Subscriber a = nh.subscribe("lazy_plain", 10, &Received::add, &from_plain);
+  ros::Subscriber b = nh.subscribe("lazy_direct", 10, &Received::add, &from_direct);
+  ASSERT_TRUE(waitFor([&] { return plain.getNumSubscribers() > 0 && direct.publisher().getNumSubscribers() > 0; },
+                      kTimeout));
+  EXPECT_TRUE(direct.wanted());
+  plain.publish(odometry(4.0));
+  direct.publishLazily([&] { return make(4.0); });
+  EXPECT_EQ(built, 2);
+  ASSERT_TRUE(waitFor([&] { return !from_plain.messages.empty() && !from_direct.messages.empty(); }, kTimeout));
+  spinFor(kSettle);
+  ASSERT_EQ(from_direct.messages.size(), 1u);
+  EXPECT_EQ(from_direct.messages[0]->pose.pose.position.x, 4.0);
+  EXPECT_EQ(sequence("lazy_direct"), sequence("lazy_plain"));
 }
 
 TEST(DirectPublisher, TopicGoesWithThePublisher)

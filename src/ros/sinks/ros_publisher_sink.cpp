@@ -120,6 +120,8 @@ void RosPublisherSink::publish(const StepOutput& out)
   // message itself, without serialisation.
   boost::shared_ptr<visualization_msgs::MarkerArray> markers;
   boost::shared_ptr<tf2_msgs::TFMessage> tf;
+  bool tf_due = false;
+  const bool tf_wanted = tf_.wanted();  // /tf of every vehicle in one message, built when wanted
   for (std::size_t i = 0; i < n; ++i)
   {
     const VehicleOutput& v = out.vehicles[i];
@@ -128,45 +130,69 @@ void RosPublisherSink::publish(const StepOutput& out)
     if (v.due.odom)
     {
       mark();
-      p.odom.publish(boost::make_shared<nav_msgs::Odometry>(toOdometry(v.sample.state, out.stamp, d.world_frame, d.base_frame)));
+      p.odom.publishLazily([&]
+                           { return boost::make_shared<nav_msgs::Odometry>(
+                                 toOdometry(v.sample.state, out.stamp, d.world_frame, d.base_frame)); });
     }
     if (v.due.imu)
     {
       mark();
-      p.imu.publish(boost::make_shared<sensor_msgs::Imu>(toImu(v.sample.imu, *v.imu_model, out.stamp, d.imu_frame)));
+      p.imu.publishLazily([&]
+                          { return boost::make_shared<sensor_msgs::Imu>(toImu(v.sample.imu, *v.imu_model, out.stamp, d.imu_frame)); });
     }
     if (v.due.odometry_sensor && p.odometry_sensor)
     {
       mark();
-      p.odometry_sensor.publish(boost::make_shared<nav_msgs::Odometry>(
-          toOdometry(v.sample.odometry_sensor, *v.odometry_model, out.stamp, d.world_frame, d.odometry_sensor_frame)));
+      p.odometry_sensor.publishLazily(
+          [&]
+          {
+            return boost::make_shared<nav_msgs::Odometry>(toOdometry(v.sample.odometry_sensor, *v.odometry_model,
+                                                                     out.stamp, d.world_frame, d.odometry_sensor_frame));
+          });
     }
     const SensorSamples& sensors = v.sample.sensors;
     if (v.due.gnss && sensors.gnss.has && p.gnss_fix)
     {
       mark();
       const ros::Time stamp = stampAt(out.origin, sensors.gnss.time);
-      p.gnss_fix.publish(boost::make_shared<sensor_msgs::NavSatFix>(toNavSatFix(sensors.gnss.value, stamp, d.gnss_frame)));
-      p.gnss_vel.publish(boost::make_shared<geometry_msgs::TwistWithCovarianceStamped>(
-          toGnssVelocity(sensors.gnss.value, stamp, d.world_frame)));
+      p.gnss_fix.publishLazily(
+          [&] { return boost::make_shared<sensor_msgs::NavSatFix>(toNavSatFix(sensors.gnss.value, stamp, d.gnss_frame)); });
+      p.gnss_vel.publishLazily(
+          [&]
+          {
+            return boost::make_shared<geometry_msgs::TwistWithCovarianceStamped>(
+                toGnssVelocity(sensors.gnss.value, stamp, d.world_frame));
+          });
     }
     if (v.due.baro && sensors.baro.has && p.baro)
     {
       mark();
-      p.baro.publish(boost::make_shared<sensor_msgs::FluidPressure>(
-          toFluidPressure(sensors.baro.value, stampAt(out.origin, sensors.baro.time), d.baro_frame)));
+      p.baro.publishLazily(
+          [&]
+          {
+            return boost::make_shared<sensor_msgs::FluidPressure>(
+                toFluidPressure(sensors.baro.value, stampAt(out.origin, sensors.baro.time), d.baro_frame));
+          });
     }
     if (v.due.mag && sensors.mag.has && p.mag)
     {
       mark();
-      p.mag.publish(boost::make_shared<sensor_msgs::MagneticField>(
-          toMagneticField(sensors.mag.value, stampAt(out.origin, sensors.mag.time), d.mag_frame)));
+      p.mag.publishLazily(
+          [&]
+          {
+            return boost::make_shared<sensor_msgs::MagneticField>(
+                toMagneticField(sensors.mag.value, stampAt(out.origin, sensors.mag.time), d.mag_frame));
+          });
     }
     if (v.due.range && sensors.range.has && p.range)
     {
       mark();
-      p.range.publish(
-          boost::make_shared<sensor_msgs::Range>(toRange(sensors.range.value, stampAt(out.origin, sensors.range.time), d.range_frame)));
+      p.range.publishLazily(
+          [&]
+          {
+            return boost::make_shared<sensor_msgs::Range>(
+                toRange(sensors.range.value, stampAt(out.origin, sensors.range.time), d.range_frame));
+          });
     }
     if (v.due.markers && markers_)
     {
@@ -177,7 +203,7 @@ void RosPublisherSink::publish(const StepOutput& out)
         for (auto& marker : airframe.markers)
           markers->markers.push_back(std::move(marker));
     }
-    if (v.due.tf)
+    if (v.due.tf && tf_wanted)
     {
       if (!tf)
       {
@@ -186,6 +212,7 @@ void RosPublisherSink::publish(const StepOutput& out)
       }
       tf->transforms.push_back(toTransform(v.sample.state, out.stamp, d.world_frame, d.base_frame));
     }
+    tf_due = tf_due || v.due.tf;
     if (marked + 8 > kMarks)
       flushMarks();
   }
@@ -196,14 +223,23 @@ void RosPublisherSink::publish(const StepOutput& out)
     mark();
     tf_.publish(tf);
   }
+  else if (tf_due && tf_)
+  {
+    mark();
+    tf_.skip();
+  }
   for (std::size_t i = 0; i < n; ++i)
   {
     const VehicleOutput& v = out.vehicles[i];
     if (v.due.rotor_speeds)
     {
       mark();
-      publishers_[i].rotor_speeds.publish(
-          boost::make_shared<RotorSpeeds>(toRotorSpeeds(v.sample.state.rotor_speeds, out.stamp, vehicles_[i].base_frame)));
+      publishers_[i].rotor_speeds.publishLazily(
+          [&]
+          {
+            return boost::make_shared<RotorSpeeds>(
+                toRotorSpeeds(v.sample.state.rotor_speeds, out.stamp, vehicles_[i].base_frame));
+          });
     }
     if (marked + 2 > kMarks)
       flushMarks();

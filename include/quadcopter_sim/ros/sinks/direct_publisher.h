@@ -40,6 +40,12 @@
 // publication has no subscriber links and processes no queue); after shutdown it is
 // not touched again (the destructor leaves the callbacks of a dropped publication).
 //
+// A sink that builds a message only for someone asks wanted() first (or calls
+// publishLazily()): on a topic that is neither latched nor listened to, publish() would
+// only advance the sequence number, which skip() does without the message (in a swarm
+// of thousands, building the messages nobody subscribed to was most of the publisher
+// thread's time; docs/benchmarks.md, "Figures of 2026-12-24").
+//
 // What it does not do: TopicManager::publish holds the topic table's lock during the
 // publish, serialising every publish in the process; a DirectPublisher relies on the
 // Publication's own locks instead (its subscriber links, publish queue and sequence
@@ -85,6 +91,31 @@ class DirectPublisher
   /// As ros::Publisher::publish(message): the message must not change afterwards.
   template <class M>
   void publish(const boost::shared_ptr<M>& message) const;
+
+  /// False when a message would go nowhere: the publication was found, is neither
+  /// latched nor dropped, roscpp is not shutting down, and nobody subscribes. publish()
+  /// then only advances the publication's sequence number, which skip() does without a
+  /// message: so a sink builds a message only when wanted() (a swarm of thousands
+  /// whose sensor topics nobody reads builds none of them; docs/benchmarks.md). A
+  /// subscriber that connects between wanted() and skip() misses that one message,
+  /// as it would have missed it by connecting just after a publish.
+  bool wanted() const
+  {
+    return !publication_ || publication_->isLatching() || ros::isShuttingDown() || publication_->isDropped() ||
+           publication_->hasSubscribers();
+  }
+  /// What publish() does with a message nobody is to get (only when !wanted()).
+  void skip() const { publication_->incrementSequence(); }
+  /// publish(make()) when wanted(), else skip(): `make` builds the message only when it
+  /// goes somewhere.
+  template <class Make>
+  void publishLazily(const Make& make) const
+  {
+    if (wanted())
+      publish(make());
+    else
+      skip();
+  }
 
  private:
   /// The latched message, what Publisher::Impl::last_message_ is to roscpp.
