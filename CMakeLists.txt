@@ -115,6 +115,7 @@ add_library(${PROJECT_NAME}_core
   src/core/contacts.cpp
   src/core/controller.cpp
   src/core/external_clock_schedule.cpp
+  src/core/faults.cpp
   src/core/flight_controller.cpp
   src/core/gaussian_noise.cpp
   src/core/geodetic.cpp
@@ -276,6 +277,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_dynamics.cpp
     test/core/test_simulator.cpp
     test/core/test_euler_lagrange.cpp
+    test/core/test_faults.cpp
     test/core/test_controller.cpp
     test/core/test_flight_controller.cpp
     test/core/test_baro_model.cpp

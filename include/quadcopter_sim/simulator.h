@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include "quadcopter_sim/faults.h"
 #include "quadcopter_sim/motor_model.h"
 #include "quadcopter_sim/newton_euler.h"
 #include "quadcopter_sim/parameters.h"
@@ -63,6 +64,17 @@ class Simulator
 
   /// Advances the state by one time step.
   void step();
+
+  /// The rotors' faults (faults.h), from the next step on, until the next call: rotor
+  /// i's thrust and drag coefficients are efficiency[i] k and efficiency[i] b in eqs.
+  /// (6)-(8); an off rotor is commanded 0 (its speed decays through the motor model, or
+  /// is 0 at once with ideal motors); a stuck rotor's speed is set to stuck_speed[i] at
+  /// once and held whatever the command; time_constant[i] >= 0 replaces that rotor's
+  /// motor time constant. command() stays what was commanded (the controller is not
+  /// told); state().rotor_speeds are the speeds the rotors turn at. RotorFaults() (no
+  /// fault) restores the nominal model exactly (the fast path of a vehicle without faults).
+  void setRotorFaults(const RotorFaults& faults);
+  const RotorFaults& rotorFaults() const { return rotor_faults_; }
 
   const State& state() const { return state_; }
   double time() const { return time_base_ + static_cast<double>(steps_since_time_base_) * options_.time_step; }
@@ -129,6 +141,8 @@ class Simulator
   std::uint64_t step_count_ = 0;
   std::uint64_t numerical_failures_ = 0;
   std::uint64_t singular_steps_ = 0;
+  RotorFaults rotor_faults_;
+  bool rotor_faults_active_ = false;  ///< rotor_faults_.any()
 };
 
 }  // namespace quadcopter_sim

@@ -9,6 +9,7 @@
 // swarm step Vehicles, so the rules of the simulation live here once.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -16,6 +17,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "quadcopter_sim/faults.h"
 #include "quadcopter_sim/imu_model.h"
 #include "quadcopter_sim/input_result.h"
 #include "quadcopter_sim/output_schedule.h"
@@ -113,12 +115,21 @@ struct VehicleConfig
   /// empty frame id means the world frame).
   std::string world_frame = "world";
   std::string base_frame = "base_link";
+  /// The fault schedule (key `faults`, docs/faults.md): each entry acts from the
+  /// physics step of its `at` for its duration; any order (the Vehicle sorts them).
+  std::vector<ScheduledFault> faults;
 
   /// Every problem of the parameters, options, rates, noise, limits, command_timeout,
-  /// wrench_duration, wind and initial state, each naming its ROS key (the initial
-  /// state as "initial_state"); empty when a Vehicle can be built from it.
+  /// wrench_duration, wind, initial state and fault schedule, each naming its ROS key
+  /// (the initial state as "initial_state", a schedule entry as "faults[2]"); empty
+  /// when a Vehicle can be built from it.
   std::vector<ParameterProblem> validate() const;
 };
+
+/// What a fault of this vehicle is checked against (faultProblem()): its
+/// max_rotor_speed, time step and the publication rates of its sensor streams (0 for a
+/// stream that is off).
+FaultLimits faultLimits(const VehicleConfig& config);
 
 // InputStatus and InputResult are in input_result.h. A Vehicle's reasons start with
 // "rejected: " or "clamped: ", so they can be shown to the sender as they are (the
@@ -160,6 +171,11 @@ struct VehicleCounters
   std::uint64_t singular_steps = 0;      ///< Simulator::singularSteps()
   std::uint64_t bound_excursions = 0;    ///< times the state left the bounds in flight
   std::uint64_t held_steps = 0;          ///< steps held while paused (not in `steps`)
+  std::uint64_t injected_faults = 0;     ///< faults that started (injected or scheduled)
+  std::uint64_t rejected_faults = 0;     ///< injectFault() refused
+  /// Sensor samples not published because of a fault (off, intermittent), per stream
+  /// (sensorIndex(): imu, odometry_sensor, gnss, baro, mag, range).
+  std::array<std::uint64_t, kSensorFaultTargetCount> fault_dropped_samples{};
 };
 
 /// The outputs of one step: the true state and the sensor samples that were due.
@@ -260,7 +276,8 @@ class Vehicle
   /// beyond limits.max_velocity.
   InputResult setVelocity(const Eigen::Vector3d& velocity);
 
-  /// Back to the initial state, command and wind, no wrench, the watchdog restarted,
+  /// Back to the initial state, command and wind, no wrench, no active fault (the
+  /// schedule's entries still to come stay scheduled), the watchdog restarted,
   /// and the noise models re-seeded (the same samples as from the start). Simulated
   /// time and the step count keep running (a clock going back would make tf buffers
   /// downstream drop their data). Counters are kept. Always accepted.
@@ -278,6 +295,25 @@ class Vehicle
   /// at construction; reset() and setState() keep the switch.
   void setPaused(bool paused) { paused_ = paused; }
   bool paused() const { return paused_; }
+
+  // --- faults (faults.h, docs/faults.md) -----------------------------------------
+  /// Starts a fault at the next step (the step of stepCount(): a rotor fault is in the
+  /// state one step later, a sensor fault in the samples after that step), for
+  /// fault.duration (0: until cleared). Replaces an active fault of the same target and
+  /// type (a rotor's off and stuck replace each other). Rejected (counted, nothing
+  /// changed) when faultProblem() finds a problem; the reason starts with "rejected: ".
+  InputResult injectFault(const Fault& fault);
+  /// The answer injectFault() would give, without applying or counting anything. Reads
+  /// only what the constructor set, so it may be called from any thread while another steps.
+  InputResult checkFault(const Fault& fault) const;
+  /// Ends every active fault (the scheduled ones still to come stay scheduled).
+  void clearFaults();
+  /// The faults acting now, in the order they started.
+  const std::vector<ActiveFault>& activeFaults() const { return active_faults_; }
+  /// Grows with every change of activeFaults() (a start, an end, a clear, a reset): a
+  /// front end logs and republishes its faults when this moved.
+  std::uint64_t faultChanges() const { return fault_changes_; }
+  const FaultLimits& faultLimits() const { return fault_limits_; }
 
   // --- stepping and sampling ----------------------------------------------------
   /// One physics step (see the class comment); while paused, hold() instead (no events).
@@ -372,6 +408,19 @@ class Vehicle
   InputResult reject(std::string reason, std::uint64_t* counter);
   /// step() of a vehicle that is not paused.
   StepEvents integrate();
+  /// Starts the schedule's entries due at this step and ends the faults whose duration
+  /// is over; then next_fault_event_ is the step of the next such event.
+  void updateFaults();
+  /// Adds (or replaces) an active fault starting at the current step; no check.
+  void startFault(const Fault& fault);
+  /// After a change of active_faults_: the simulator's rotor faults, the sensor faults'
+  /// state, the next fault event, the change count.
+  void faultsChanged();
+  /// The step of the next scheduled start or end of a duration (UINT64_MAX: none).
+  std::uint64_t nextFaultEvent() const;
+  /// The sensor faults' state from active_faults_ (configureSensorFaults(), in the
+  /// sampling part).
+  void configureSensorFaults();
 
   // What step() reads comes first, together, so that a swarm stepping many vehicles
   // touches a few cache lines of each (a Vehicle is ~6.5 kB with its sensor suite;
@@ -385,6 +434,9 @@ class Vehicle
   bool out_of_bounds_ = false;
   bool paused_ = false;
   std::uint64_t held_steps_ = 0;  ///< steps of the front end's clock held while paused
+  /// The next step at which a scheduled fault starts or an active one ends (max: none):
+  /// one comparison per step without faults.
+  std::uint64_t next_fault_event_ = UINT64_MAX;
   /// The disturbance given to the simulator may be stale: wind or wrench changed, or
   /// a wrench acts (it turns with the attitude, in one of the two frames).
   bool disturbance_dirty_ = true;
@@ -402,6 +454,14 @@ class Vehicle
   bool noise_enabled_ = true;
   std::string bound_excursion_;
   std::string clamped_reason_;  ///< made once: a saturating controller clamps often
+  // Faults.
+  FaultLimits fault_limits_;
+  std::vector<ScheduledFault> schedule_faults_;  ///< config_.faults sorted by step
+  std::vector<std::uint64_t> schedule_steps_;    ///< the step of each entry
+  std::size_t next_scheduled_ = 0;               ///< the first entry not started yet
+  std::vector<ActiveFault> active_faults_;
+  std::uint64_t fault_changes_ = 0;
+  bool sensor_faults_active_ = false;  ///< some sensor fault acts (sample() applies them)
 };
 
 }  // namespace quadcopter_sim

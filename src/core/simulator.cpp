@@ -241,6 +241,13 @@ void Simulator::integrate(const Model& model)
   state_ = next;
 }
 
+void Simulator::setRotorFaults(const RotorFaults& faults)
+{
+  // TODO(issue 20, rotor faults): their effect on eqs. (6)-(8) and the motor model.
+  rotor_faults_ = faults;
+  rotor_faults_active_ = faults.any();
+}
+
 void Simulator::step()
 {
   switch (options_.model)

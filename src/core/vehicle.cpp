@@ -1,5 +1,6 @@
 #include "quadcopter_sim/vehicle.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -183,7 +184,32 @@ std::vector<ParameterProblem> VehicleConfig::validate() const
     if (!problem.empty())
       problems.push_back({ "initial_state", problem });
   }
+  if (params.validate().empty() && rate_problems.empty())
+  {
+    const FaultLimits fault_limits = faultLimits(*this);
+    for (std::size_t i = 0; i < faults.size(); ++i)
+    {
+      const std::string key = "faults[" + std::to_string(i) + "]";
+      if (!std::isfinite(faults[i].at) || faults[i].at < 0.0)
+        problems.push_back({ key + "/at", "must be a finite number >= 0 [s] (got " + show(faults[i].at) + ")" });
+      const std::string problem = faultProblem(faults[i].fault, fault_limits);
+      if (!problem.empty())
+        problems.push_back({ key, problem });
+    }
+  }
   return problems;
+}
+
+FaultLimits faultLimits(const VehicleConfig& config)
+{
+  FaultLimits limits;
+  limits.max_rotor_speed = config.params.max_rotor_speed;
+  limits.time_step = config.options.time_step;
+  const OutputRates& o = config.outputs;
+  limits.stream_rate = { { o.imu, o.odometry_sensor_enabled ? o.odometry_sensor : 0.0,
+                           o.gnss.enabled ? o.gnss.rate : 0.0, o.baro.enabled ? o.baro.rate : 0.0,
+                           o.mag.enabled ? o.mag.rate : 0.0, o.range.enabled ? o.range.rate : 0.0 } };
+  return limits;
 }
 
 Vehicle::Vehicle(const VehicleConfig& config)
@@ -202,11 +228,157 @@ Vehicle::Vehicle(const VehicleConfig& config)
   , noise_enabled_(config.noise_enabled)
   , clamped_reason_("clamped: rotor speeds above max_rotor_speed = " + show(config.params.max_rotor_speed) +
                     " rad/s were limited to it")
+  , fault_limits_(quadcopter_sim::faultLimits(config))
+  , schedule_faults_(config.faults)
 {
   // Validated above, so neither can fail.
   simulator_.setState(config_.initial_state);
   simulator_.setCommand(config_.initial_state.rotor_speeds);
   updateDisturbance();
+  // The schedule in the order of its steps (entries of one step in the order given).
+  const double h = config.options.time_step;
+  std::stable_sort(schedule_faults_.begin(), schedule_faults_.end(),
+                   [h](const ScheduledFault& a, const ScheduledFault& b)
+                   { return std::llround(a.at / h) < std::llround(b.at / h); });
+  for (const ScheduledFault& f : schedule_faults_)
+    schedule_steps_.push_back(static_cast<std::uint64_t>(std::llround(f.at / h)));
+  next_fault_event_ = schedule_steps_.empty() ? UINT64_MAX : schedule_steps_.front();
+}
+
+// --- faults -----------------------------------------------------------------------
+
+InputResult Vehicle::checkFault(const Fault& fault) const
+{
+  const std::string problem = faultProblem(fault, fault_limits_);
+  if (!problem.empty())
+    return result(InputStatus::kRejected, "rejected: " + problem);
+  return result(InputStatus::kAccepted);
+}
+
+InputResult Vehicle::injectFault(const Fault& fault)
+{
+  InputResult answer = checkFault(fault);
+  if (!answer.applied())
+  {
+    ++counters_.rejected_faults;
+    return answer;
+  }
+  startFault(fault);
+  faultsChanged();
+  return answer;
+}
+
+void Vehicle::clearFaults()
+{
+  if (active_faults_.empty())
+    return;
+  active_faults_.clear();
+  faultsChanged();
+}
+
+void Vehicle::startFault(const Fault& fault)
+{
+  const auto replaced = [&fault](const ActiveFault& a)
+  {
+    if (a.fault.target != fault.target)
+      return false;
+    if (a.fault.type == fault.type)
+      return true;
+    const bool off_or_stuck = [](FaultType t) { return t == FaultType::kOff || t == FaultType::kStuck; }(a.fault.type);
+    const bool new_off_or_stuck = fault.type == FaultType::kOff || fault.type == FaultType::kStuck;
+    return isRotor(fault.target) && off_or_stuck && new_off_or_stuck;
+  };
+  active_faults_.erase(std::remove_if(active_faults_.begin(), active_faults_.end(), replaced), active_faults_.end());
+  ActiveFault a;
+  a.fault = fault;
+  a.since_step = stepCount();
+  a.since = time();
+  if (fault.duration > 0.0)
+  {
+    const auto steps = std::llround(fault.duration / config_.options.time_step);
+    a.until_step = a.since_step + static_cast<std::uint64_t>(std::max<long long>(1, steps));
+  }
+  // A stuck rotor without a value sticks at the speed it has.
+  if (isRotor(fault.target) && fault.type == FaultType::kStuck && fault.value_count == 0)
+  {
+    a.fault.value[0] = simulator_.state().rotor_speeds[rotorIndex(fault.target)];
+    a.fault.value_count = 1;
+  }
+  active_faults_.push_back(a);
+  ++counters_.injected_faults;
+}
+
+void Vehicle::updateFaults()
+{
+  const std::uint64_t now = stepCount();
+  bool changed = false;
+  const auto over = [now](const ActiveFault& a) { return a.until_step != 0 && a.until_step <= now; };
+  if (std::any_of(active_faults_.begin(), active_faults_.end(), over))
+  {
+    active_faults_.erase(std::remove_if(active_faults_.begin(), active_faults_.end(), over), active_faults_.end());
+    changed = true;
+  }
+  while (next_scheduled_ < schedule_faults_.size() && schedule_steps_[next_scheduled_] <= now)
+  {
+    startFault(schedule_faults_[next_scheduled_].fault);
+    ++next_scheduled_;
+    changed = true;
+  }
+  if (changed)
+    faultsChanged();
+  else
+    next_fault_event_ = nextFaultEvent();
+}
+
+std::uint64_t Vehicle::nextFaultEvent() const
+{
+  std::uint64_t next = next_scheduled_ < schedule_steps_.size() ? schedule_steps_[next_scheduled_] : UINT64_MAX;
+  for (const ActiveFault& a : active_faults_)
+    if (a.until_step != 0)
+      next = std::min(next, a.until_step);
+  return next;
+}
+
+void Vehicle::faultsChanged()
+{
+  RotorFaults rotor;
+  for (const ActiveFault& a : active_faults_)
+  {
+    if (!isRotor(a.fault.target))
+      continue;
+    const int i = rotorIndex(a.fault.target);
+    switch (a.fault.type)
+    {
+      case FaultType::kOff:
+        rotor.off[i] = true;
+        break;
+      case FaultType::kStuck:
+        rotor.stuck[i] = true;
+        rotor.stuck_speed[i] = a.fault.value[0];
+        break;
+      case FaultType::kEfficiency:
+        rotor.efficiency[i] = a.fault.value[0];
+        break;
+      case FaultType::kTimeConstant:
+        rotor.time_constant[i] = a.fault.value[0];
+        break;
+      default:
+        break;
+    }
+  }
+  simulator_.setRotorFaults(rotor);
+  configureSensorFaults();
+  next_fault_event_ = nextFaultEvent();
+  ++fault_changes_;
+}
+
+void Vehicle::configureSensorFaults()
+{
+  // TODO(issue 20, sensor faults): the per-stream state that sample() applies.
+  sensor_faults_active_ = false;
+  for (const ActiveFault& a : active_faults_)
+    if (!isRotor(a.fault.target))
+      sensor_faults_active_ = true;
 }
 
 InputResult Vehicle::reject(std::string reason, std::uint64_t* counter)
@@ -367,6 +539,11 @@ InputResult Vehicle::reset()
   wrench_ = ExternalWrench();
   disturbance_dirty_ = true;
   updateDisturbance();
+  if (!active_faults_.empty())
+  {
+    active_faults_.clear();
+    faultsChanged();
+  }
   ++counters_.resets;
   return result(InputStatus::kAccepted);
 }
@@ -398,6 +575,8 @@ void Vehicle::updateDisturbance()
 StepEvents Vehicle::integrate()
 {
   StepEvents events;
+  if (stepCount() >= next_fault_event_)  // a scheduled fault starts or an active one ends
+    updateFaults();
   if (command_timeout_ > 0.0 && !timed_out_ &&
       simulator_.time() - last_command_time_ >= command_timeout_ - kTimeTolerance)
   {
