@@ -72,8 +72,8 @@ find_package(Boost REQUIRED COMPONENTS program_options)
 list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
 find_package(GeographicLib REQUIRED)
 
-add_message_files(FILES AttitudeTarget.msg RotorSpeeds.msg)
-add_service_files(FILES SetState.srv)
+add_message_files(FILES AttitudeTarget.msg FaultEntry.msg FaultState.msg RotorSpeeds.msg)
+add_service_files(FILES InjectFault.srv SetState.srv)
 generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 # Run-time knobs; their defaults come from config/*.yaml (the parameter tables).
 generate_dynamic_reconfigure_options(cfg/SimulatorReconfigure.cfg cfg/ControllerReconfigure.cfg)
@@ -144,6 +144,7 @@ add_library(${PROJECT_NAME}_ros
   # config/: parameter tables, loaders and validation, dynamic_reconfigure
   src/ros/config/controller_config.cpp
   src/ros/config/controller_reconfigure.cpp
+  src/ros/config/fault_config.cpp
   src/ros/config/node_parameters.cpp
   src/ros/config/parameter_table.cpp
   src/ros/config/simulator_config.cpp
@@ -375,6 +376,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/bad_parameters.test DEPENDENCIES ${PROJECT_NAME}_node)
   add_rostest(test/ros/defaults.test DEPENDENCIES ${PROJECT_NAME}_node)
   add_rostest(test/ros/sensors.test DEPENDENCIES ${PROJECT_NAME}_node)
+  add_rostest(test/ros/faults.test DEPENDENCIES ${PROJECT_NAME}_node ${PROJECT_NAME}_swarm)
   add_rostest(test/ros/reconfigure.test DEPENDENCIES ${PROJECT_NAME}_node ${PROJECT_NAME}_controller)
   # Reliability: a flood of commands, diagnostics, bad service requests, a soak run
   # (docs/reliability.md).

@@ -164,3 +164,13 @@ limits:
   max_wind: 200.0             # largest |wind| [m/s]
   max_external_force: 10000.0 # largest |external force| [N]
   max_external_torque: 1000.0 # largest |external torque| [N m]
+
+# --- Faults to test against (docs/faults.md): each entry acts from the physics step
+# of `at` [s of simulated time] for `duration` [s] (0 or absent = until
+# ~clear_faults); target rotor/1..rotor/4, imu, odometry_sensor, gnss, baro, mag,
+# range; type and value as the ~inject_fault service (value: a number, a list, or
+# absent for none). For example:
+#   faults:
+#     - {at: 5.0, target: rotor/2, type: efficiency, value: 0.5}
+#     - {at: 8.0, target: imu, type: bias, value: [0.1, 0, 0, 0, 0, 0], duration: 2.0}
+faults: []

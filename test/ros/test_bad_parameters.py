@@ -112,6 +112,18 @@ SINGLE_BAD_VALUES = [
     ("range: {min_range: 50.0, max_range: 40.0}\n", "range/min_range"),
     ("mag: {soft_iron: [1.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0, 1.0]}\n", "mag/soft_iron"),
     ("imu: {position: [0.1, 0.0, 0.0]}\n", "imu/frame"),
+    # The fault schedule: each entry's field named (an unknown target, a value out of
+    # range or NaN, a negative duration or time, a stream that is off, not a list).
+    ("faults: [{at: 1.0, target: rotor/5, type: 'off'}]\n", "faults[0]/target"),
+    ("faults: [{at: 1.0, target: rotor/1, type: 'off'}, {at: 2.0, target: rotor/2, type: efficiency, value: 1.5}]\n",
+     "faults[1]/value"),
+    ("faults: [{at: 1.0, target: rotor/2, type: efficiency, value: .nan}]\n", "faults[0]/value"),
+    ("faults: [{at: 1.0, target: rotor/2, type: 'off', duration: -1.0}]\n", "faults[0]/duration"),
+    ("faults: [{at: -1.0, target: rotor/2, type: 'off'}]\n", "faults[0]/at"),
+    ("faults: [{at: 1.0, target: imu, type: efficiency, value: 0.5}]\n", "faults[0]/type"),
+    ("faults: [{at: 1.0, target: gnss, type: 'off'}]\n", "faults[0]/target"),
+    ("faults: [{at: 1.0, target: rotor/1, type: 'off', when: 2.0}]\n", "faults[0]/when"),
+    ("faults: {at: 1.0}\n", "faults"),
 ]
 
 

@@ -282,6 +282,66 @@ TEST(Engine, AnInputTakesEffectAtExactlyItsStep)
   EXPECT_EQ(sink.steps.size(), 9u);  // steps 0, 5, ..., 40
 }
 
+/// The steps at which `sink` got a changed fault set, and the number of faults each had.
+std::vector<std::pair<std::uint64_t, std::size_t>> faultChanges(const RecordingSink& sink)
+{
+  std::vector<std::pair<std::uint64_t, std::size_t>> changes;
+  for (const StepOutput& out : sink.steps)
+    if (out.vehicles[0].faults_changed)
+      changes.emplace_back(out.step, out.vehicles[0].faults.size());
+  return changes;
+}
+
+TEST(Engine, AFaultChangeGoesOutWithTheFirstStateItActedOn)
+{
+  // rotor/1 at half efficiency from step 10 for 5 steps (the schedule); rotor/3 off
+  // injected after step 20 (an input of that step), cleared after step 30.
+  VehicleConfig config;
+  ScheduledFault scheduled;
+  scheduled.at = 0.010;
+  scheduled.fault.target = FaultTarget::kRotor1;
+  scheduled.fault.type = FaultType::kEfficiency;
+  scheduled.fault.value[0] = 0.5;
+  scheduled.fault.value_count = 1;
+  scheduled.fault.duration = 0.005;
+  config.faults.push_back(scheduled);
+  std::vector<Vehicle> vehicles;
+  vehicles.emplace_back(config);
+  Engine engine(std::move(vehicles), { vehicle("a") }, EngineOptions());
+  RecordingSink sink;
+  engine.addSink(&sink);
+  Fault off;
+  off.target = FaultTarget::kRotor3;
+  off.type = FaultType::kOff;
+  engine.queue().push(EngineInput { EngineInput::Kind::kCall, 0, Eigen::Vector4d::Zero(), false,
+                                    [off](Engine& e) { EXPECT_TRUE(e.vehicle(0).injectFault(off).applied()); } },
+                      [](const EngineInput&, std::uint64_t) { return 20; }, false);
+  engine.queue().push(EngineInput { EngineInput::Kind::kCall, 0, Eigen::Vector4d::Zero(), false,
+                                    [](Engine& e) { e.vehicle(0).clearFaults(); } },
+                      [](const EngineInput&, std::uint64_t) { return 30; }, false);
+  engine.begin();
+  engine.advance(13);
+  engine.advance(40);
+  // At the start (the empty set), then one step after each change, also between the
+  // steps with outputs due (every 5th).
+  const std::vector<std::pair<std::uint64_t, std::size_t>> expected = { { 0, 0 }, { 11, 1 }, { 16, 0 },
+                                                                         { 21, 1 }, { 31, 0 } };
+  EXPECT_EQ(faultChanges(sink), expected);
+  for (const StepOutput& out : sink.steps)
+  {
+    const VehicleOutput& v = out.vehicles[0];
+    EXPECT_EQ(v.faults_initial, out.step == 0) << out.step;
+    if (out.step == 11)
+    {
+      EXPECT_FALSE(v.due.odom);  // a step without outputs: only the faults
+      EXPECT_EQ(v.faults[0].since, 0.010);
+      EXPECT_EQ(v.faults[0].fault.target, FaultTarget::kRotor1);
+    }
+    if (out.step == 21)
+      EXPECT_EQ(v.faults[0].fault.target, FaultTarget::kRotor3);
+  }
+}
+
 TEST(Engine, APauseInsideABatchStopsThereAndLaterInputsWaitForIt)
 {
   const Eigen::Vector4d takeoff = Eigen::Vector4d::Constant(700.0);

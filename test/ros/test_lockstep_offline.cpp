@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <functional>
 #include <string>
 #include <vector>
@@ -23,6 +24,7 @@
 #include <sensor_msgs/Range.h>
 #include <sensor_msgs/Imu.h>
 
+#include "quadcopter_sim/FaultState.h"
 #include "quadcopter_sim/RotorSpeeds.h"
 
 namespace
@@ -103,6 +105,9 @@ TEST(LockstepOffline, OfflineReproducesLockstepBitForBit)
   std::vector<sensor_msgs::Range> ranges;
   auto range_sub = nh.subscribe<sensor_msgs::Range>("range", 10000,
                                                     [&](const sensor_msgs::Range::ConstPtr& m) { ranges.push_back(*m); });
+  std::vector<quadcopter_sim::FaultState> faults;
+  auto faults_sub = nh.subscribe<quadcopter_sim::FaultState>(
+      "faults", 100, [&](const quadcopter_sim::FaultState::ConstPtr& m) { faults.push_back(*m); });
   auto command_pub = nh.advertise<quadcopter_sim::RotorSpeeds>("command/rotor_speeds", 100);
   ASSERT_TRUE(
       waitFor([&] { return odom.size() == 1 && noisy.size() == 1 && command_pub.getNumSubscribers() > 0; }, 20.0));
@@ -132,11 +137,12 @@ TEST(LockstepOffline, OfflineReproducesLockstepBitForBit)
         // steps 0, 200, ..., 1800.
         return imu.size() == 2u * kPeriods + 1 && rotors.size() == kPeriods + 1u && noisy.size() == kPeriods / 2 + 1u &&
                baro.size() == kPeriods / 2u && fixes.size() == kPeriods / 20u && gnss_velocities.size() == kPeriods / 20u &&
-               fields.size() == kPeriods / 2u + 1 && ranges.size() == kPeriods / 2u + 1;
+               fields.size() == kPeriods / 2u + 1 && ranges.size() == kPeriods / 2u + 1 &&
+               faults.size() == 5u;
       },
       10.0))
       << "imu " << imu.size() << ", rotor_speeds " << rotors.size() << ", odometry_sensor " << noisy.size() << ", baro "
-      << baro.size() << ", gnss/fix " << fixes.size() << ", mag " << fields.size() << ", range " << ranges.size();
+      << baro.size() << ", gnss/fix " << fixes.size() << ", mag " << fields.size() << ", range " << ranges.size() << ", faults " << faults.size();
 
   // The launch file may set the model on top of the files: pass it on the same way.
   std::string model;
@@ -227,6 +233,47 @@ TEST(LockstepOffline, OfflineReproducesLockstepBitForBit)
                                    EXPECT_EQ(a.range, b.range);
                                    EXPECT_EQ(a.header.frame_id, b.header.frame_id);
                                  });
+  // The schedule's changes (the start's empty set is not in the bag): rotor/2 at 0.5 s,
+  // the barometer at 0.8 s, rotor/2's end at 1.1 s, the barometer's end and rotor/4 at
+  // 1.2 s, each stamped with the first state it acted on.
+  ASSERT_EQ(faults.size(), 5u);
+  EXPECT_TRUE(faults.front().active.empty());
+  const std::vector<quadcopter_sim::FaultState> changes(faults.begin() + 1, faults.end());
+  expectSame<quadcopter_sim::FaultState>(changes, out, "/quadcopter/faults",
+                                         [](const auto& a, const auto& b)
+                                         {
+                                           ASSERT_EQ(a.active.size(), b.active.size());
+                                           for (std::size_t i = 0; i < a.active.size(); ++i)
+                                           {
+                                             EXPECT_EQ(a.active[i].target, b.active[i].target);
+                                             EXPECT_EQ(a.active[i].type, b.active[i].type);
+                                             EXPECT_EQ(a.active[i].value, b.active[i].value);
+                                             EXPECT_EQ(a.active[i].since, b.active[i].since);
+                                             EXPECT_EQ(a.active[i].duration, b.active[i].duration);
+                                           }
+                                         });
+  EXPECT_NEAR(changes[0].header.stamp.toSec(), 0.501, 1e-9);
+  ASSERT_EQ(changes[0].active.size(), 1u);
+  EXPECT_EQ(changes[0].active[0].target, "rotor/2");
+  EXPECT_EQ(changes[0].active[0].since, 0.5);
+  EXPECT_EQ(changes[1].active.size(), 2u);
+  EXPECT_EQ(changes[2].active.size(), 1u);
+  ASSERT_EQ(changes[3].active.size(), 1u);
+  EXPECT_EQ(changes[3].active[0].target, "rotor/4");
+  EXPECT_NEAR(changes[3].header.stamp.toSec(), 1.201, 1e-9);
+
+  // The same schedule and commands again: the same bytes.
+  std::string again = command;
+  const std::string second_path = dir + "offline_output_again.bag";
+  again.replace(again.find(output_path), output_path.size(), second_path);
+  ASSERT_EQ(std::system(again.c_str()), 0) << again;
+  {
+    std::ifstream first(output_path, std::ios::binary), second(second_path, std::ios::binary);
+    const std::string a((std::istreambuf_iterator<char>(first)), std::istreambuf_iterator<char>());
+    const std::string b((std::istreambuf_iterator<char>(second)), std::istreambuf_iterator<char>());
+    EXPECT_GT(a.size(), 0u);
+    EXPECT_TRUE(a == b) << "two offline runs with one schedule gave different bags";
+  }
   EXPECT_GT(fixes.back().position_covariance[0], 0.0);
   // The noise is really on (the IMU does not read the truth), and it really flew.
   EXPECT_GT(baro.front().variance, 0.0);

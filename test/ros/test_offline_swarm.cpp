@@ -290,6 +290,53 @@ TEST(SwarmOffline, EachVehicleWritesWhatTheSingleOfflineToolWritesForIt)
   std::remove(swarm_bag.c_str());
 }
 
+TEST(SwarmOffline, AVehicleWithAFaultScheduleWritesWhatTheSingleToolWritesWithIt)
+{
+  // v2's own schedule (overrides/v2/faults): a rotor at 60 % for 0.5 s, an IMU bias, a
+  // stuck rotor; the single tool gets the same schedule, seed and start.
+  const std::string schedule =
+      "[{at: 0.3, target: rotor/1, type: efficiency, value: 0.6, duration: 0.5}, "
+      "{at: 0.6, target: imu, type: bias, value: [0.5, 0, 0, 0, 0, 0.1]}, "
+      "{at: 1.0, target: rotor/3, type: stuck, value: 500}]";
+  const SwarmConfig config = swarmConfig("overrides: {v2: {faults: " + schedule + "}}");
+  ASSERT_EQ(config.vehicles.size(), static_cast<std::size_t>(kVehicles));
+  ASSERT_EQ(config.vehicles[2].simulator.faults.size(), 3u);
+  EXPECT_TRUE(config.vehicles[0].simulator.faults.empty());
+  const double duration = 2.0;
+  const std::string commands = tempPath("fault_commands"), swarm_bag = tempPath("fault_swarm"),
+                    single_bag = tempPath("fault_single");
+  writeCommands(commands, duration, config.vehicles.front().simulator.params.hoverRotorSpeed());
+  OfflineOptions options;
+  options.ns = "";
+  options.duration = duration;
+  runSwarmOffline(config, readSwarmInputsFromBag(commands, config, "").inputs, options, swarm_bag);
+
+  SimulatorConfig single;
+  const auto problems = loadSimulatorConfig(tree("initial_position: " + yamlVector(start(2)) +
+                                                 "\nseed: 102\nbase_frame: v2/base_link\nfaults: " + schedule + "\n"),
+                                            "~", &single);
+  ASSERT_TRUE(problems.empty()) << formatConfigProblems(problems);
+  OfflineOptions single_options;
+  single_options.ns = "v2";
+  single_options.duration = duration;
+  runOffline(single, readCommandsFromBag(commands, "/v2/command/rotor_speeds"), single_options, single_bag);
+
+  const std::vector<std::string> topics = { "/v2/odom", "/v2/imu", "/v2/rotor_speeds", "/v2/odometry_sensor/odom",
+                                            "/v2/faults" };
+  const std::vector<Record> a = records(swarm_bag, topics), b = records(single_bag, topics);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k)
+    ASSERT_TRUE(a[k] == b[k]) << std::get<0>(a[k]) << " at " << std::get<1>(a[k]) << " differs from "
+                              << std::get<0>(b[k]) << " at " << std::get<1>(b[k]);
+  // The faults topic: one message per change (at 0.3, 0.6, 0.8 and 1.0 s), none at the
+  // start and none for a vehicle without faults.
+  EXPECT_EQ(records(swarm_bag, { "/v2/faults" }).size(), 4u);
+  EXPECT_TRUE(records(swarm_bag, { "/v0/faults" }).empty());
+  std::remove(commands.c_str());
+  std::remove(swarm_bag.c_str());
+  std::remove(single_bag.c_str());
+}
+
 TEST(SwarmOffline, InProcessControllersFlyToTheSetpointsOfTheBag)
 {
   // v0..v3 with controllers; v4 flown from outside, without commands: it stays.

@@ -1,4 +1,5 @@
 // The node's parameter loader: every bad key reported by its resolved name.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -7,6 +8,8 @@
 
 #include "quadcopter_sim/ros/config/simulator_config.h"
 #include "quadcopter_sim/ros/config/simulator_reconfigure.h"
+#include "quadcopter_sim/ros/config/swarm_config.h"
+#include "quadcopter_sim/ros/config/yaml_parameters.h"
 #include "quadcopter_sim/ros/engine/engine.h"
 #include "quadcopter_sim/vehicle.h"
 
@@ -446,6 +449,80 @@ TEST(SimulatorConfig, UnknownKeysAreFound)
   EXPECT_EQ(unknown[0], kNs + "/inertia/xy");
   EXPECT_EQ(unknown[1], kNs + "/mas");
   EXPECT_TRUE(unknownKeys(defaults(), kNs).empty());
+}
+
+/// The defaults with `faults` set to the YAML list `yaml` (and `extra` on top).
+XmlRpcValue withFaults(const std::string& yaml, const std::string& extra = "")
+{
+  XmlRpcValue tree = defaults();
+  tree = overlayParameters(tree, parseYaml("faults: " + yaml));
+  if (!extra.empty())
+    tree = overlayParameters(tree, parseYaml(extra));
+  return tree;
+}
+
+TEST(SimulatorConfig, TheFaultScheduleLoadsEveryEntryThroughMakeFault)
+{
+  SimulatorConfig c;
+  const auto problems = load(withFaults("[{at: 5.0, target: rotor/2, type: efficiency, value: 0.5},"
+                                        " {at: 1.5, target: imu, type: bias, value: [0.1, 0, 0, 0, 0, 0.2], duration: 2},"
+                                        " {at: 0, target: rotor/4, type: stuck}]"),
+                             &c);
+  ASSERT_TRUE(problems.empty()) << formatConfigProblems(problems);
+  ASSERT_EQ(c.faults.size(), 3u);
+  EXPECT_EQ(c.faults[0].at, 5.0);
+  EXPECT_EQ(c.faults[0].fault.target, FaultTarget::kRotor2);
+  EXPECT_EQ(c.faults[0].fault.type, FaultType::kEfficiency);
+  EXPECT_EQ(c.faults[0].fault.value_count, 1);
+  EXPECT_EQ(c.faults[0].fault.value[0], 0.5);
+  EXPECT_EQ(c.faults[0].fault.duration, 0.0);
+  EXPECT_EQ(c.faults[1].fault.value_count, 6);
+  EXPECT_EQ(c.faults[1].fault.value[5], 0.2);
+  EXPECT_EQ(c.faults[1].fault.duration, 2.0);
+  EXPECT_EQ(c.faults[2].fault.value_count, 0);  // stuck at the speed it has
+  // Into the engine's vehicle configuration, which the Vehicle accepts.
+  const VehicleConfig v = vehicleConfig(c, false);
+  ASSERT_EQ(v.faults.size(), 3u);
+  EXPECT_TRUE(v.validate().empty());
+  // Absent or empty: no fault, and `faults` took its default.
+  SimulatorConfig none;
+  ASSERT_TRUE(load(XmlRpcValue(), &none).empty());
+  EXPECT_TRUE(none.faults.empty());
+  EXPECT_NE(std::find(none.defaulted.begin(), none.defaulted.end(), "faults"), none.defaulted.end());
+}
+
+TEST(SimulatorConfig, EachBadFaultEntryIsNamedByItsField)
+{
+  expectOneProblem(withFaults("[{at: 1, target: rotor/5, type: 'off'}]"), "faults[0]/target",
+                   "unknown fault target \"rotor/5\"");
+  expectOneProblem(withFaults("[{at: 1, target: rotor/1, type: 'off'}, {at: 2, target: rotor/2, type: efficiency, "
+                              "value: 1.5}]"),
+                   "faults[1]/value", "efficiency of rotor/2 must be in [0, 1] (got 1.5)");
+  expectOneProblem(withFaults("[{at: 1, target: rotor/2, type: efficiency, value: .nan}]"), "faults[0]/value",
+                   "must be finite");
+  expectOneProblem(withFaults("[{at: 1, target: rotor/2, type: 'off', duration: -1}]"), "faults[0]/duration",
+                   "duration must be finite and >= 0");
+  expectOneProblem(withFaults("[{at: -1, target: rotor/2, type: 'off'}]"), "faults[0]/at", "finite number >= 0");
+  expectOneProblem(withFaults("[{at: .inf, target: rotor/2, type: 'off'}]"), "faults[0]/at", "finite number >= 0");
+  expectOneProblem(withFaults("[{target: rotor/2, type: 'off'}]"), "faults[0]/at", "is missing");
+  expectOneProblem(withFaults("[{at: 1, target: rotor/2, type: off}]"), "faults[0]/type", "quote it");
+  expectOneProblem(withFaults("[{at: 1, target: rotor/2, type: wobble}]"), "faults[0]/type", "unknown fault type");
+  expectOneProblem(withFaults("[{at: 1, target: baro, type: efficiency, value: 0.5}]", "baro: {enabled: true}"),
+                   "faults[0]/type", "does not apply to baro");
+  expectOneProblem(withFaults("[{at: 1, target: gnss, type: 'off'}]"), "faults[0]/target", "gnss is not enabled");
+  expectOneProblem(withFaults("[{at: 1, target: imu, type: bias, value: [1, 2]}]"), "faults[0]/value",
+                   "takes 6 values (got 2)");
+  expectOneProblem(withFaults("[{at: 1, target: imu, type: delay, value: 0.0123}]"), "faults[0]/value",
+                   "whole number");
+  expectOneProblem(withFaults("[{at: 1, target: rotor/1, type: 'off', value: [a]}]"), "faults[0]/value",
+                   "a number or a list of numbers");
+  expectOneProblem(withFaults("[{at: 1, target: rotor/1, type: 'off', when: 2}]"), "faults[0]/when",
+                   "not a key of a fault");
+  expectOneProblem(withFaults("[3.0]"), "faults[0]", "must be a map");
+  expectOneProblem(withFaults("{at: 1}"), "faults", "a list of maps");
+  // A stuck speed beyond this vehicle's max_rotor_speed (the limit read from the same tree).
+  expectOneProblem(withFaults("[{at: 1, target: rotor/3, type: stuck, value: 900}]", "max_rotor_speed: 800"),
+                   "faults[0]/value", "max_rotor_speed = 800");
 }
 
 }  // namespace

@@ -127,6 +127,22 @@ TEST(SwarmConfig, ABadOverrideNamesTheVehicleAndItsKey)
   expectOneProblem(shipped("overrides: {uav9: {mass: 1.0}}"), kNs + "/overrides/uav9", { "no vehicle" });
 }
 
+TEST(SwarmConfig, AVehicleHasAFaultScheduleOfItsOwn)
+{
+  SwarmConfig config;
+  const auto problems =
+      loadSwarmConfig(shipped("overrides: {uav1: {faults: [{at: 2.0, target: rotor/3, type: 'off'}]}}"), kNs, &config);
+  ASSERT_TRUE(problems.empty()) << describe(problems);
+  ASSERT_EQ(config.vehicles.size(), 4u);
+  EXPECT_TRUE(config.vehicles[0].simulator.faults.empty());
+  ASSERT_EQ(config.vehicles[1].simulator.faults.size(), 1u);
+  EXPECT_EQ(config.vehicles[1].simulator.faults[0].at, 2.0);
+  EXPECT_EQ(config.vehicles[1].simulator.faults[0].fault.target, FaultTarget::kRotor3);
+  // A bad entry of an override is named under the vehicle's overrides.
+  expectOneProblem(shipped("overrides: {uav2: {faults: [{at: 1.0, target: rotor/1, type: efficiency, value: 2}]}}"),
+                   kNs + "/overrides/uav2/faults[0]/value", { "vehicle uav2", "must be in [0, 1]" });
+}
+
 TEST(SwarmConfig, ASharedBadValueIsReportedOnceNotPerVehicle)
 {
   expectOneProblem(shipped("mass: -1.0"), kNs + "/mass", {});

@@ -157,6 +157,8 @@ std::string ParameterSpec::defaultText() const
       return show(default_number);
     case ParameterType::kString:
       return default_text;
+    case ParameterType::kList:
+      return "[]";
     case ParameterType::kVector:
     {
       std::string text = "[";
@@ -182,6 +184,8 @@ std::string ParameterSpec::expected() const
       return "a string";
     case ParameterType::kVector:
       return "a list of " + std::to_string(size) + " numbers" + bracketed(unit);
+    case ParameterType::kList:
+      return "a list of maps (" + unit + ")";
   }
   return std::string();
 }
@@ -291,6 +295,16 @@ ParameterSpec vectorParameter(const std::string& key, const std::string& unit, s
   return spec;
 }
 
+ParameterSpec listParameter(const std::string& key, const std::string& entry, const std::string& doc)
+{
+  ParameterSpec spec;
+  spec.key = key;
+  spec.type = ParameterType::kList;
+  spec.unit = entry;
+  spec.doc = doc;
+  return spec;
+}
+
 ParameterSpec defaultFrom(ParameterSpec spec, const std::string& other_key)
 {
   spec.default_from = other_key;
@@ -390,6 +404,9 @@ XmlRpc::XmlRpcValue ParameterTable::defaultsTree() const
         for (int i = 0; i < spec.size; ++i)
           leaf[i] = spec.default_vector[static_cast<std::size_t>(i)];
         break;
+      case ParameterType::kList:
+        leaf.setSize(0);
+        break;
     }
   }
   return tree;
@@ -415,6 +432,8 @@ bool ParameterTable::isDefault(const ParameterSpec& spec, const XmlRpc::XmlRpcVa
         if (!parameterToNumber(copy[i], &number) || number != spec.default_vector[static_cast<std::size_t>(i)])
           return false;
       return true;
+    case ParameterType::kList:
+      return copy.getType() == XmlRpcValue::TypeArray && copy.size() == 0;
   }
   return false;
 }
@@ -582,6 +601,22 @@ bool ParameterReader::read(const std::string& key, std::string* out)
   }
   *out = text;
   return true;
+}
+
+const XmlRpc::XmlRpcValue* ParameterReader::readList(const std::string& key)
+{
+  const ParameterSpec& s = spec(key);
+  if (s.type != ParameterType::kList)
+    throw std::logic_error("parameter key \"" + key + "\" is not a list of maps");
+  const XmlRpcValue* value = lookup(key);
+  if (value == nullptr)
+    return nullptr;
+  if (value->getType() != XmlRpcValue::TypeArray)
+  {
+    problem(key, "must be " + s.expected() + ", got " + typeName(value->getType()));
+    return nullptr;
+  }
+  return value;
 }
 
 bool ParameterReader::readVector(const std::string& key, int size, std::vector<double>* out)

@@ -6,6 +6,8 @@
 #include <tuple>
 
 #include "quadcopter_sim/rotation.h"
+#include "quadcopter_sim/ros/config/fault_config.h"
+#include "quadcopter_sim/ros/engine/engine.h"
 
 namespace quadcopter_sim
 {
@@ -220,6 +222,11 @@ ParameterTable makeSimulatorTable()
                   "largest external force norm"),
     realParameter("limits/max_external_torque", "N m", c.limits.max_external_torque, positive,
                   "largest external torque norm"),
+    // Faults to test against (docs/faults.md).
+    listParameter("faults", "{at [s], target, type, value, duration [s]}",
+                  "the fault schedule: each entry acts from the physics step of at for duration (0 = until "
+                  "cleared); target rotor/1..4, imu, odometry_sensor, gnss, baro, mag, range; type and value as "
+                  "~inject_fault"),
   };
   specs.insert(specs.end(), more.begin(), more.end());
   // Where each sensor sits in the body (docs/noise.md, mounting).
@@ -552,6 +559,9 @@ std::vector<ConfigProblem> loadSimulatorConfig(const XmlRpc::XmlRpcValue& tree, 
   read.read("markers/enabled", &c.markers_enabled);
   readRateUpToPhysics(read, "markers/rate", physics_rate, &c.markers_rate);
   readLimits(read, &c);
+  // Last: a fault is checked against the rates, the streams and max_rotor_speed, as the
+  // vehicle built from this configuration checks it.
+  readFaultSchedule(read, faultLimits(vehicleConfig(c, false)), &c.faults);
   c.defaulted = read.defaulted();
   if (problems.empty())
     *config = c;

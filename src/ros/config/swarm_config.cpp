@@ -374,7 +374,8 @@ std::vector<SwarmVehicleConfig> loadVehicles(const XmlRpcValue& tree, const std:
     for (const ConfigProblem& p : loadVehicle(vehicle_tree, ns, &vehicle))
     {
       const std::string relative = p.key.compare(0, ns.size(), ns) == 0 ? p.key.substr(ns.size()) : p.key;
-      if (own != nullptr && findParameter(*own, relative) != nullptr)
+      // A list's entry (faults[2]/value) is overridden with its whole list.
+      if (own != nullptr && findParameter(*own, relative.substr(0, relative.find('['))) != nullptr)
         problems->push_back({ ns + "overrides/" + name + "/" + relative, "vehicle " + name + ": " + p.reason });
       else if (std::none_of(shared_problems.begin(), shared_problems.end(),
                             [&p](const ConfigProblem& q) { return sameProblem(p, q); }))

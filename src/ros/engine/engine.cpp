@@ -66,6 +66,7 @@ VehicleConfig vehicleConfig(const SimulatorConfig& config, bool lockstep)
   v.world_frame = config.world_frame;
   v.base_frame = config.base_frame;
   v.limits = config.limits;
+  v.faults = config.faults;
   return v;
 }
 
@@ -103,7 +104,9 @@ Engine::Engine(std::vector<Vehicle> vehicles, std::vector<VehicleDescription> de
   {
     output_.vehicles[i].imu_model = &vehicles_[i].imuModel();
     output_.vehicles[i].odometry_model = &vehicles_[i].odometryModel();
+    fault_changes_seen_.push_back(vehicles_[i].faultChanges());
   }
+  faults_seen_.resize(vehicles_.size());
 }
 
 Engine::~Engine()
@@ -210,6 +213,18 @@ bool Engine::anyDue(std::uint64_t step) const
 
 void Engine::begin()
 {
+  // The faults topic starts with the set acting now (none, unless a schedule's entry is
+  // at step 0: it starts with the first step and goes out after it).
+  for (std::size_t i = 0; i < vehicles_.size(); ++i)
+  {
+    VehicleOutput& out = output_.vehicles[i];
+    out.faults_changed = true;
+    out.faults_initial = true;
+    out.faults = vehicles_[i].activeFaults();
+    faults_seen_[i] = out.faults;
+    fault_changes_seen_[i] = vehicles_[i].faultChanges();
+  }
+  faults_pending_ = true;
   emit(steps_, nullptr);
   publishClock();
 }
@@ -274,6 +289,44 @@ void Engine::report(std::size_t i, const StepEvents& events)
     log.error("the state left the plausibility bounds: %s", v.boundExcursion().c_str());
 }
 
+void Engine::faultsChanged(std::size_t i, double time)
+{
+  const Vehicle& v = vehicles_[i];
+  const NamedLog& log = logs_[i];
+  const std::vector<ActiveFault>& now = v.activeFaults();
+  std::vector<ActiveFault>& before = faults_seen_[i];
+  const auto same = [](const ActiveFault& a, const ActiveFault& b)
+  { return a.fault.target == b.fault.target && a.fault.type == b.fault.type && a.since_step == b.since_step; };
+  const auto in = [&same](const std::vector<ActiveFault>& set, const ActiveFault& a)
+  { return std::any_of(set.begin(), set.end(), [&](const ActiveFault& b) { return same(a, b); }); };
+  // Ended by its duration: its last step is behind.
+  const auto expired = [&v](const ActiveFault& a) { return a.until_step != 0 && a.until_step <= v.stepCount(); };
+  if (now.empty() && !before.empty() && std::none_of(before.begin(), before.end(), expired))
+    log.info("faults cleared at t = %g s (%zu ended)", time, before.size());
+  else
+  {
+    for (const ActiveFault& a : before)
+      if (!in(now, a))
+        log.info("fault ended: %s at t = %g s", describe(a.fault).c_str(), time);
+    for (const ActiveFault& a : now)
+      if (!in(before, a))
+        log.warn("fault started: %s at t = %g s", describe(a.fault).c_str(), a.since);
+  }
+  before = now;
+  fault_changes_seen_[i] = v.faultChanges();
+  VehicleOutput& out = output_.vehicles[i];
+  out.faults_changed = true;
+  out.faults = now;
+  faults_pending_ = true;
+}
+
+void Engine::checkFaultChanges()
+{
+  for (std::size_t i = 0; i < vehicles_.size(); ++i)
+    if (vehicles_[i].faultChanges() != fault_changes_seen_[i])
+      faultsChanged(i, vehicles_[i].time());
+}
+
 void Engine::stepAll()
 {
   if (hook_)
@@ -283,6 +336,9 @@ void Engine::stepAll()
     const StepEvents events = vehicles_[i].step();
     if (events.any())
       report(i, events);
+    // A scheduled fault started or a duration ended at the start of this step.
+    if (vehicles_[i].faultChanges() != fault_changes_seen_[i])
+      faultsChanged(i, vehicles_[i].time() - time_step_);
   }
   if (hook_)
     hook_->afterStep(vehicles_);
@@ -291,7 +347,7 @@ void Engine::stepAll()
 
 void Engine::emit(std::uint64_t step, const std::chrono::steady_clock::time_point* deadline)
 {
-  bool any = false;
+  bool any = faults_pending_;
   for (std::size_t g = 0; g < schedules_.size(); ++g)
   {
     group_due_[g] = schedules_[g].due(step);
@@ -316,7 +372,9 @@ void Engine::emit(std::uint64_t step, const std::chrono::steady_clock::time_poin
     out.due.clock = false;
     if (vehicles_[i].paused())
       out.due = DueOutputs();  // held: nothing of its own, no sample drawn
-    if (out.any())
+    if (out.faults_changed)
+      any = true;
+    if (out.due.any())
     {
       // The sensor models advance one sample per output, in step order, so a seed
       // gives the same samples in every front end.
@@ -326,10 +384,18 @@ void Engine::emit(std::uint64_t step, const std::chrono::steady_clock::time_poin
       any = true;
     }
   }
-  if (!any)
-    return;
-  for (OutputSink* sink : sinks_)
-    sink->write(output_);
+  if (any)
+    for (OutputSink* sink : sinks_)
+      sink->write(output_);
+  if (faults_pending_)
+  {
+    for (VehicleOutput& out : output_.vehicles)
+    {
+      out.faults_changed = out.faults_initial = false;
+      out.faults.clear();  // the set goes out once; copies of later outputs stay cheap
+    }
+    faults_pending_ = false;
+  }
 }
 
 bool Engine::takeClock(std::uint64_t step)
@@ -410,12 +476,13 @@ void Engine::advance(std::uint64_t target, const std::chrono::steady_clock::time
         pending_.pop_front();
         apply(entry.input, entry.step);
       }
+      checkFaultChanges();  // an input may have injected or cleared a fault
       next_output = nextOutputStep(steps_);  // an input may have switched the markers
     }
     if (paused_ || steps_ >= target)
       break;
     stepAll();
-    if (steps_ == next_output)
+    if (steps_ == next_output || faults_pending_)
     {
       emit(steps_, steps_ == target ? deadline : nullptr);
       next_output = nextOutputStep(steps_);
@@ -442,6 +509,7 @@ void Engine::applyDue()
     pending_.pop_front();
     apply(entry.input, entry.step);
   }
+  checkFaultChanges();
 }
 
 void Engine::setPausedOnPhysicsThread(bool paused)

@@ -316,5 +316,28 @@ bool velocityFromTwist(const geometry_msgs::Twist& twist, VelocityFrame frame, V
   return true;
 }
 
+quadcopter_sim::FaultEntry toFaultMessage(const ActiveFault& fault)
+{
+  quadcopter_sim::FaultEntry message;
+  message.target = toString(fault.fault.target);
+  message.type = toString(fault.fault.type);
+  message.value.assign(fault.fault.value.begin(), fault.fault.value.begin() + fault.fault.value_count);
+  message.since = fault.since;
+  message.duration = fault.fault.duration;
+  return message;
+}
+
+quadcopter_sim::FaultState toFaultState(const std::vector<ActiveFault>& faults, const ros::Time& stamp,
+                                        const std::string& frame)
+{
+  quadcopter_sim::FaultState message;
+  message.header.stamp = stamp;
+  message.header.frame_id = frame;
+  message.active.reserve(faults.size());
+  for (const ActiveFault& fault : faults)
+    message.active.push_back(toFaultMessage(fault));
+  return message;
+}
+
 }  // namespace ros_adapter
 }  // namespace quadcopter_sim

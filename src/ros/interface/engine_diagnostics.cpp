@@ -28,6 +28,10 @@ void addCounters(VehicleCounters& sum, const VehicleCounters& c)
   sum.singular_steps += c.singular_steps;
   sum.bound_excursions += c.bound_excursions;
   sum.held_steps += c.held_steps;
+  sum.injected_faults += c.injected_faults;
+  sum.rejected_faults += c.rejected_faults;
+  for (std::size_t i = 0; i < sum.fault_dropped_samples.size(); ++i)
+    sum.fault_dropped_samples[i] += c.fault_dropped_samples[i];
 }
 }  // namespace
 
@@ -42,7 +46,17 @@ VehicleStatus vehicleStatus(const Vehicle& vehicle)
   s.model = toString(vehicle.simulator().options().model);
   s.integrator = toString(vehicle.simulator().options().integrator);
   s.noise = vehicle.noiseEnabled();
+  if (!vehicle.activeFaults().empty())
+    s.faults = faultSummary(vehicle);
   return s;
+}
+
+std::string faultSummary(const Vehicle& vehicle)
+{
+  std::string out;
+  for (const ActiveFault& a : vehicle.activeFaults())
+    out += (out.empty() ? "" : "; ") + describe(a.fault) + " since " + formatNumber(a.since) + " s";
+  return out;
 }
 
 std::string sensorSummary(const Vehicle& vehicle)
@@ -75,6 +89,12 @@ void FleetStatus::add(const VehicleStatus& vehicle, const std::string& name)
     if (paused_names.size() < kPausedNamesLength)
       paused_names += (paused_names.empty() ? "" : ", ") + name;
   }
+  if (!vehicle.faults.empty())
+  {
+    ++faulty;
+    if (faults.size() < kPausedNamesLength)
+      faults += (faults.empty() ? "" : "; ") + (name.empty() ? vehicle.faults : name + ": " + vehicle.faults);
+  }
   if (bound_excursion.empty() && !vehicle.bound_excursion.empty())
     bound_excursion = name.empty() ? vehicle.bound_excursion : name + ": " + vehicle.bound_excursion;
 }
@@ -98,6 +118,10 @@ void summarize(DiagnosticStatusWrapper& status, const EngineStatus& engine, cons
     status.summary(DiagnosticStatus::ERROR, "the state left the plausibility bounds: " + fleet.bound_excursion);
   else if (!warning.empty())
     status.summary(DiagnosticStatus::WARN, warning);
+  else if (fleet.faulty > 0)
+    status.summary(DiagnosticStatus::WARN, fleet.vehicles > 1 ? std::to_string(fleet.faulty) +
+                                                                    " vehicles have faults: " + fleet.faults
+                                                              : "faults active: " + fleet.faults);
   else if (fleet.timed_out > 0)
     status.summary(DiagnosticStatus::WARN,
                    fleet.vehicles > 1 ? "command timeout: rotors commanded to zero (" +
@@ -144,6 +168,15 @@ void addCounterValues(DiagnosticStatusWrapper& status, const FleetStatus& fleet)
     status.add("bound excursion", fleet.bound_excursion);
 }
 
+void addFaultValues(DiagnosticStatusWrapper& status, const FleetStatus& fleet)
+{
+  status.add("injected faults", fleet.counters.injected_faults);
+  status.add("rejected faults", fleet.counters.rejected_faults);
+  if (fleet.vehicles > 1)
+    status.add("vehicles with faults", fleet.faulty);
+  status.add("active faults", fleet.faults.empty() ? std::string("none") : fleet.faults);
+}
+
 void addPausedValues(DiagnosticStatusWrapper& status, const FleetStatus& fleet)
 {
   status.add("paused vehicles", fleet.paused);
@@ -180,6 +213,7 @@ void EngineReport::reportVehicle(DiagnosticStatusWrapper& status, std::size_t ve
   addVehicleValues(status, s.second);
   addEngineValues(status, s.first);
   addCounterValues(status, fleet);
+  addFaultValues(status, fleet);
   addLatenessValues(status);
 }
 

@@ -58,6 +58,20 @@ void VehicleServices::advertise(ros::NodeHandle nh, std::size_t vehicle, PauseSc
         setState(vehicle, request, response);
         return true;
       }));
+  servers_.push_back(nh.advertiseService<InjectFault::Request, InjectFault::Response>(
+      "inject_fault",
+      [this, vehicle](InjectFault::Request& request, InjectFault::Response& response)
+      {
+        injectFault(vehicle, request, response);
+        return true;
+      }));
+  servers_.push_back(nh.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
+      "clear_faults",
+      [this, vehicle](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& response)
+      {
+        clearFaults(vehicle, response);
+        return true;
+      }));
 }
 
 void VehicleServices::advertiseEngine(ros::NodeHandle nh, const NamedLog& log)
@@ -89,6 +103,66 @@ void VehicleServices::setState(std::size_t vehicle, const SetState::Request& req
       response.message = answer.first.reason;
       engine_->log(vehicle).warn("set_state %s", response.message.c_str());
     }
+  }
+  catch (const EngineTimeout& e)
+  {
+    response.success = false;
+    response.message = e.what();
+  }
+}
+
+void VehicleServices::injectFault(std::size_t vehicle, const InjectFault::Request& request,
+                                  InjectFault::Response& response) const
+{
+  // The one rule, on this thread: the limits are the vehicle's, fixed at its
+  // construction (Vehicle::checkFault() reads nothing else).
+  Fault fault;
+  const InputResult made = makeFault(request.target, request.type, request.value, request.duration,
+                                     engine_->vehicle(vehicle).faultLimits(), &fault);
+  if (!made.applied())
+  {
+    response.accepted = false;
+    response.message = made.reason;
+    engine_->log(vehicle).warn("inject_fault %s", response.message.c_str());
+    return;
+  }
+  try
+  {
+    const auto answer = engine_->call<std::pair<InputResult, double>>(
+        [vehicle, fault](Engine& engine)
+        {
+          Vehicle& v = engine.vehicle(vehicle);
+          return std::make_pair(v.injectFault(fault), v.time());
+        },
+        timeout_, vehicle);
+    response.accepted = answer.first.applied();
+    response.message = response.accepted ?
+                           describe(fault) + " from simulated time " + std::to_string(answer.second) + " s" :
+                           answer.first.reason;
+  }
+  catch (const EngineTimeout& e)
+  {
+    response.accepted = false;
+    response.message = e.what();
+  }
+}
+
+void VehicleServices::clearFaults(std::size_t vehicle, std_srvs::Trigger::Response& response) const
+{
+  try
+  {
+    const auto answer = engine_->call<std::pair<std::size_t, double>>(
+        [vehicle](Engine& engine)
+        {
+          Vehicle& v = engine.vehicle(vehicle);
+          const std::size_t active = v.activeFaults().size();
+          v.clearFaults();
+          return std::make_pair(active, v.time());
+        },
+        timeout_, vehicle);
+    response.success = true;
+    response.message = std::to_string(answer.first) + " faults cleared at simulated time " +
+                       std::to_string(answer.second) + " s";
   }
   catch (const EngineTimeout& e)
   {

@@ -303,6 +303,7 @@ void SwarmNode::diagnose(EngineReport& report, diagnostic_updater::DiagnosticSta
   report.addEngineValues(status, s.engine);
   addPausedValues(status, s.fleet);
   addCounterValues(status, s.fleet);
+  addFaultValues(status, s.fleet);
   status.add("applied disturbances", s.applied_disturbances);
   // The in-process controllers: how many are armed, and their inputs per command level.
   const SwarmControllerCounters& k = s.controllers;

@@ -22,6 +22,7 @@
 #include "quadcopter_sim/RotorSpeeds.h"
 #include "quadcopter_sim/ros/config/parameter_table.h"
 #include "quadcopter_sim/ros/sinks/bag_writer.h"
+#include "quadcopter_sim/FaultState.h"
 #include "quadcopter_sim/ros/interface/conversions.h"
 #include "quadcopter_sim/ros/sinks/markers.h"
 
@@ -34,7 +35,7 @@ VehicleBagTopics VehicleBagTopics::under(const std::string& ns)
   const std::string prefix = withSlash(ns);
   return { prefix + "odom",     prefix + "imu",      prefix + "rotor_speeds",  prefix + "odometry_sensor/odom",
            prefix + "gnss/fix", prefix + "gnss/vel", prefix + "baro/pressure", prefix + "mag",
-           prefix + "range" };
+           prefix + "range",    prefix + "faults" };
 }
 
 namespace
@@ -43,7 +44,7 @@ namespace
 struct VehicleSlot
 {
   bool odom = false, imu = false, rotor_speeds = false, odometry_sensor = false;
-  bool gnss = false, baro = false, mag = false, range = false;
+  bool gnss = false, baro = false, mag = false, range = false, faults = false;
   nav_msgs::Odometry odom_message;
   sensor_msgs::Imu imu_message;
   RotorSpeeds rotor_speeds_message;
@@ -53,6 +54,7 @@ struct VehicleSlot
   sensor_msgs::FluidPressure baro_message;
   sensor_msgs::MagneticField mag_message;
   sensor_msgs::Range range_message;
+  FaultState faults_message;
 };
 
 /// The messages due after one physics step. The simulating thread fills them, the
@@ -98,6 +100,7 @@ struct BagWriterKeys
     BagConnection<sensor_msgs::FluidPressure> baro;
     BagConnection<sensor_msgs::MagneticField> mag;
     BagConnection<sensor_msgs::Range> range;
+    BagConnection<FaultState> faults;
   };
   BagWriterKeys(BagWriter* bag, const BagSinkOptions& options)
     : tf(bag->connection<tf2_msgs::TFMessage>(options.tf_topic))
@@ -116,7 +119,8 @@ struct BagWriterKeys
                            bag->connection<geometry_msgs::TwistWithCovarianceStamped>(topics.gnss_vel),
                            bag->connection<sensor_msgs::FluidPressure>(topics.baro),
                            bag->connection<sensor_msgs::MagneticField>(topics.mag),
-                           bag->connection<sensor_msgs::Range>(topics.range) });
+                           bag->connection<sensor_msgs::Range>(topics.range),
+                           bag->connection<FaultState>(topics.faults) });
   }
   std::vector<Vehicle> vehicles;
   BagConnection<tf2_msgs::TFMessage> tf;
@@ -239,6 +243,8 @@ class StepWriter : public BagSink::Impl
           bag_->write(keys_.vehicles[v].mag, o.record, s.mag_message);
         if (s.range)
           bag_->write(keys_.vehicles[v].range, o.record, s.range_message);
+        if (s.faults)
+          bag_->write(keys_.vehicles[v].faults, o.record, s.faults_message);
       }
       if (o.markers)
         bag_->write(keys_.markers, o.record, o.markers_message);
@@ -368,6 +374,9 @@ void BagSink::write(const StepOutput& out)
     s.range = v.due.range && sensors.range.has && d.range && record.range;
     if (s.range)
       s.range_message = toRange(sensors.range.value, stampAt(out.origin, sensors.range.time), d.range_frame);
+    s.faults = v.faults_changed && options_.faults && !(v.faults_initial && v.faults.empty());
+    if (s.faults)
+      s.faults_message = toFaultState(v.faults, out.stamp, d.base_frame);
     if (v.due.tf && record.tf)
     {
       if (slot.tf_message.transforms.size() <= transforms)
@@ -385,7 +394,7 @@ void BagSink::write(const StepOutput& out)
         slot.markers_message.markers.push_back(std::move(marker));
     }
     count += static_cast<std::uint64_t>(s.odom) + s.imu + s.rotor_speeds + s.odometry_sensor + 2 * s.gnss + s.baro +
-             s.mag + s.range;
+             s.mag + s.range + s.faults;
   }
   // The sensors' mounts, once, with the first step written (a recording of a vehicle
   // without mounted sensors has no /tf_static).

@@ -162,7 +162,8 @@ OwnRecording::OwnRecording(const RecordOptions& options, const std::string& path
   for (const ros::NodeHandle& nh : handles)
     bag.vehicles.push_back({ nh.resolveName("odom"), nh.resolveName("imu"), nh.resolveName("rotor_speeds"),
                              nh.resolveName("odometry_sensor/odom"), nh.resolveName("gnss/fix"), nh.resolveName("gnss/vel"),
-                             nh.resolveName("baro/pressure"), nh.resolveName("mag"), nh.resolveName("range") });
+                             nh.resolveName("baro/pressure"), nh.resolveName("mag"), nh.resolveName("range"),
+                             nh.resolveName("faults") });
   bag.tf_topic = "/tf";
   bag.clock_topic = "/clock";
   bag.markers_topic = markers_topic;

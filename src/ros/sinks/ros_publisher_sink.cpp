@@ -14,6 +14,7 @@
 #include <tf2_msgs/TFMessage.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include "quadcopter_sim/FaultState.h"
 #include "quadcopter_sim/RotorSpeeds.h"
 #include "quadcopter_sim/ros/interface/conversions.h"
 #include "quadcopter_sim/ros/sinks/markers.h"
@@ -49,6 +50,7 @@ RosPublisherSink::RosPublisherSink(const std::vector<ros::NodeHandle>& vehicle_h
       p.mag = DirectPublisher(nh.advertise<sensor_msgs::MagneticField>("mag", queue, true));
     if (d && d->range)
       p.range = DirectPublisher(nh.advertise<sensor_msgs::Range>("range", queue, true));
+    p.faults = nh.advertise<FaultState>("faults", 10, true);
     publishers_.push_back(std::move(p));
   }
   ros::NodeHandle nh(shared);
@@ -186,6 +188,8 @@ void RosPublisherSink::publish(const StepOutput& out)
       }
       tf->transforms.push_back(toTransform(v.sample.state, out.stamp, d.world_frame, d.base_frame));
     }
+    if (v.faults_changed)
+      p.faults.publish(boost::make_shared<FaultState>(toFaultState(v.faults, out.stamp, d.base_frame)));
     if (marked + 8 > kMarks)
       flushMarks();
   }

@@ -23,3 +23,11 @@ baro: {enabled: true, rate: 50.0, delay: 0.02}
 gnss: {enabled: true, rate: 5.0, delay: 0.12, frame: gnss_antenna, position: [0.1, 0.0, 0.05]}
 mag: {enabled: true, rate: 50.0, noise: [2.0e-7, 2.0e-7, 2.0e-7], frame: mag_link, rpy: [0.0, 0.0, 0.3]}
 range: {enabled: true, rate: 50.0, noise: 0.01}
+# A fault schedule (docs/faults.md): rotor/2 at 70 % from 0.5 s for 0.6 s, the barometer
+# biased from 0.8 s for 0.4 s, rotor/4's motor slower from 1.2 s (its start and the
+# barometer's end at one step), so that the comparison also proves the schedule
+# reproducible (and the faults topic in the bag).
+faults:
+  - {at: 0.5, target: rotor/2, type: efficiency, value: 0.7, duration: 0.6}
+  - {at: 0.8, target: baro, type: bias, value: 50.0, duration: 0.4}
+  - {at: 1.2, target: rotor/4, type: time_constant, value: 0.05}

@@ -73,6 +73,7 @@ enum class ParameterType
   kReal,     ///< a number; integers are accepted
   kString,
   kVector,  ///< a list of `size` numbers
+  kList,    ///< a list of maps, read entry by entry by its loader (e.g. `faults`); default empty
 };
 
 /// One key of a table.
@@ -117,6 +118,9 @@ ParameterSpec stringParameter(const std::string& key, const std::string& default
                               std::vector<std::string> choices, const std::string& doc);
 ParameterSpec vectorParameter(const std::string& key, const std::string& unit, std::vector<double> default_value,
                               Range range, const std::string& doc);
+/// A list of maps whose entries its loader reads (ParameterReader::readList()); an
+/// absent key is the empty list. `entry` says what an entry holds, for the docs.
+ParameterSpec listParameter(const std::string& key, const std::string& entry, const std::string& doc);
 /// `spec` whose absent key takes the value of `other_key`.
 ParameterSpec defaultFrom(ParameterSpec spec, const std::string& other_key);
 /// `spec` without a default; `absent_means` says what leaving it out does.
@@ -184,6 +188,9 @@ class ParameterReader
   bool read(const std::string& key, int* out);
   bool read(const std::string& key, std::uint64_t* out);
   bool read(const std::string& key, std::string* out);
+  /// A kList key: the list, or nullptr when it is absent (the empty list, remembered in
+  /// defaulted()) or not a list (a problem then).
+  const XmlRpc::XmlRpcValue* readList(const std::string& key);
   template <int N>
   bool read(const std::string& key, Eigen::Matrix<double, N, 1>* out)
   {

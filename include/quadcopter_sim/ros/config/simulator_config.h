@@ -79,6 +79,10 @@ struct SimulatorConfig
 
   VehicleLimits limits;  ///< limits/... (the core's plausibility bounds, vehicle.h)
 
+  /// The fault schedule (key `faults`, docs/faults.md; fault_config.h), each entry
+  /// checked by makeFault().
+  std::vector<ScheduledFault> faults;
+
   /// The keys that were absent and took their defaults (relative names, in table
   /// order), for the node's start-up line.
   std::vector<std::string> defaulted;

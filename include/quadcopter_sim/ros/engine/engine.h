@@ -238,6 +238,12 @@ class Engine
   void clockPublished(std::uint64_t step);
   void rebuildSchedules();
   void report(std::size_t vehicle, const StepEvents& events);
+  /// Vehicle `vehicle`'s faults changed (faultChanges() moved) at simulated time `time`:
+  /// one log line per fault that started or ended ("faults cleared" when a clear or a
+  /// reset ended them), and the new set handed out with the next outputs.
+  void faultsChanged(std::size_t vehicle, double time);
+  /// After inputs were applied: faultsChanged() for each vehicle whose faults they changed.
+  void checkFaultChanges();
 
   std::vector<Vehicle> vehicles_;
   std::vector<VehicleDescription> descriptions_;
@@ -273,6 +279,11 @@ class Engine
   std::vector<std::size_t> group_of_vehicle_;
   std::vector<DueOutputs> group_due_;
   StepOutput output_;
+  /// Per vehicle: its faultChanges() when last looked at, and the set then (for the log).
+  std::vector<std::uint64_t> fault_changes_seen_;
+  std::vector<std::vector<ActiveFault>> faults_seen_;
+  /// Some vehicle's faults changed and go out with the next step's outputs.
+  bool faults_pending_ = false;
   Counters counters_;
   /// The covariances (zero) of samples taken with the noise switched off.
   ImuModel truth_imu_ { ImuNoiseParameters(), 1.0, 0 };

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <geometry_msgs/Pose.h>
 #include <geometry_msgs/TransformStamped.h>
@@ -18,8 +19,10 @@
 #include <Eigen/Core>
 
 #include "quadcopter_sim/AttitudeTarget.h"
+#include "quadcopter_sim/FaultState.h"
 #include "quadcopter_sim/RotorSpeeds.h"
 #include "quadcopter_sim/controller.h"
+#include "quadcopter_sim/faults.h"
 #include "quadcopter_sim/flight_controller.h"
 #include "quadcopter_sim/imu_model.h"
 #include "quadcopter_sim/sensor_suite.h"
@@ -113,6 +116,14 @@ bool targetFromAttitudeMessage(const quadcopter_sim::AttitudeTarget& message, do
 /// The velocity command of a Twist: linear [m/s] and angular.z as the yaw rate [rad/s]
 /// (angular.x and .y are ignored). False for a non-finite field.
 bool velocityFromTwist(const geometry_msgs::Twist& twist, VelocityFrame frame, VelocityCommand* command);
+
+/// An active fault as msg/FaultEntry.msg: target and type by name (faults.h), its values,
+/// since [s of simulated time] and duration [s] (0 = until cleared).
+quadcopter_sim::FaultEntry toFaultMessage(const ActiveFault& fault);
+/// The active set of a vehicle (topic `faults`), stamped with the first state it acted
+/// on, in `frame` (the vehicle's base frame).
+quadcopter_sim::FaultState toFaultState(const std::vector<ActiveFault>& faults, const ros::Time& stamp,
+                                        const std::string& frame);
 
 }  // namespace ros_adapter
 }  // namespace quadcopter_sim

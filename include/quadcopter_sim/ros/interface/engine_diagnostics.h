@@ -42,6 +42,8 @@ struct VehicleStatus
   /// when not asked for (a swarm reports one vehicle's).
   std::string sensors;
   bool noise = true;  ///< its sensor noise is on
+  /// Its active faults: "rotor/2 efficiency 0.5 since 5 s; gnss off since 7 s" ("" = none).
+  std::string faults;
 };
 /// Physics thread.
 VehicleStatus vehicleStatus(const Vehicle& vehicle);
@@ -58,6 +60,10 @@ struct FleetStatus
   std::size_t paused = 0;
   std::string paused_names;     ///< comma-separated, cut after ~200 characters (`paused` counts all)
   std::string bound_excursion;  ///< the first vehicle's out of bounds: "<name>: <what>" (unnamed: <what>)
+  std::size_t faulty = 0;       ///< vehicles with an active fault
+  /// The first few of them with their faults: "uav1: rotor/2 efficiency 0.5 since 5 s"
+  /// (unnamed: the faults), cut after ~200 characters (`faulty` counts all).
+  std::string faults;
   /// Adds `vehicle`, named `name` in the names and the excursion.
   void add(const VehicleStatus& vehicle, const std::string& name = std::string());
 };
@@ -75,7 +81,9 @@ EngineStatus engineStatus(Engine& engine);
 
 /// The status's level and message, the first that holds: a physics step not finite
 /// (ERROR), a state out of the plausibility bounds (ERROR), `warning` (a front end's
-/// own, WARN), a command timeout (WARN), paused, running (with the paused vehicles).
+/// own, WARN), active faults (WARN: "faults active: rotor/2 efficiency 0.5 since 5 s",
+/// a fleet "2 vehicles have faults: uav1: ..."), a command timeout (WARN), paused,
+/// running (with the paused vehicles).
 void summarize(diagnostic_updater::DiagnosticStatusWrapper& status, const EngineStatus& engine,
                const FleetStatus& fleet, const std::string& warning = std::string());
 /// ERROR: the physics thread did not answer.
@@ -85,6 +93,11 @@ void summarizeNoAnswer(diagnostic_updater::DiagnosticStatusWrapper& status, cons
 void addVehicleValues(diagnostic_updater::DiagnosticStatusWrapper& status, const VehicleStatus& vehicle);
 /// The counters (a vehicle's, or a fleet's sums) and what is out of bounds.
 void addCounterValues(diagnostic_updater::DiagnosticStatusWrapper& status, const FleetStatus& fleet);
+/// The active faults: the injected and refused counts, how many vehicles have faults
+/// and which (a fleet), or the vehicle's faults.
+void addFaultValues(diagnostic_updater::DiagnosticStatusWrapper& status, const FleetStatus& fleet);
+/// "rotor/2 efficiency 0.5 since 5 s; gnss off since 7 s" of `vehicle`'s active faults.
+std::string faultSummary(const Vehicle& vehicle);
 /// How many vehicles are paused, and their names.
 void addPausedValues(diagnostic_updater::DiagnosticStatusWrapper& status, const FleetStatus& fleet);
 

@@ -5,8 +5,8 @@
 // and serialised either there or on a writer thread, so simulating and writing
 // overlap (the bag's content is the same either way: same messages, order and record
 // times). Per step the order is: for each vehicle odom, imu; /tf (one message with
-// every vehicle's transform); for each vehicle rotor_speeds, odometry_sensor/odom;
-// the markers; /clock.
+// every vehicle's transform); for each vehicle rotor_speeds, odometry_sensor/odom,
+// the sensor suite's, faults; the markers; /clock.
 #pragma once
 
 #include <cstdint>
@@ -32,6 +32,7 @@ struct VehicleBagTopics
 {
   std::string odom, imu, rotor_speeds, odometry_sensor;
   std::string gnss_fix, gnss_vel, baro, mag, range;  ///< the sensor suite's
+  std::string faults;  ///< its active faults (FaultState), at each change
   /// The usual names under `ns` ("/quadcopter" -> "/quadcopter/odom", ...).
   static VehicleBagTopics under(const std::string& ns);
 };
@@ -53,6 +54,9 @@ struct BagSinkOptions
     s.gnss = s.baro = s.mag = s.range = true;
     return s;
   }();
+  /// Each vehicle's FaultState whenever its faults change (not the empty set at the
+  /// start: a bag without faults has no faults topic).
+  bool faults = true;
   /// Write on a second thread, overlapping with the simulation.
   bool writer_thread = true;
 };

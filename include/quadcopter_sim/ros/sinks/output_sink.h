@@ -60,9 +60,17 @@ struct VehicleOutput
   VehicleSample sample;
   const ImuModel* imu_model = nullptr;                 ///< its covariances (due.imu)
   const OdometryNoiseModel* odometry_model = nullptr;  ///< its covariances (due.odometry_sensor)
+  /// Its active faults changed (Vehicle::faultChanges() moved) since the last output,
+  /// or this is the start: `faults` is the set now acting (topic `faults`). The change
+  /// of a step's integration or of an input applied after it goes out with the next
+  /// step's outputs, the first state the new set acted on.
+  bool faults_changed = false;
+  bool faults_initial = false;  ///< the set at the start (step 0), not a change
+  std::vector<ActiveFault> faults;  ///< with faults_changed only (empty otherwise)
   bool any() const
   {
-    return due.odom || due.imu || due.tf || due.rotor_speeds || due.odometry_sensor || due.markers || due.anySensor();
+    return due.odom || due.imu || due.tf || due.rotor_speeds || due.odometry_sensor || due.markers || due.anySensor() ||
+           faults_changed;
   }
 };
 

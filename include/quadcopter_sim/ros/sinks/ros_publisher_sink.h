@@ -38,7 +38,7 @@ class RosPublisherSink : public OutputSink
 {
  public:
   /// Advertises each vehicle's topics on its handle in `vehicle_handles` (odom, imu,
-  /// rotor_speeds and odometry_sensor/odom, latched: a subscriber that connects late
+  /// rotor_speeds, odometry_sensor/odom, the sensor suite's and faults, latched: a subscriber that connects late
   /// gets the current state at once), and /tf, /clock and the markers on `shared`.
   RosPublisherSink(const std::vector<ros::NodeHandle>& vehicle_handles, const ros::NodeHandle& shared,
                    std::vector<VehicleDescription> vehicles, const PublisherSinkOptions& options);
@@ -58,6 +58,8 @@ class RosPublisherSink : public OutputSink
     DirectPublisher odom, imu, rotor_speeds, odometry_sensor;
     /// The sensor suite's, advertised for a vehicle that has the sensor.
     DirectPublisher gnss_fix, gnss_vel, baro, mag, range;
+    /// The active faults (latched), at the start and at each change.
+    ros::Publisher faults;
   };
   std::vector<VehicleDescription> vehicles_;
   std::vector<Publishers> publishers_;
