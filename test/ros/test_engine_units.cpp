@@ -338,7 +338,9 @@ TEST(Engine, AFaultChangeGoesOutWithTheFirstStateItActedOn)
       EXPECT_EQ(v.faults[0].fault.target, FaultTarget::kRotor1);
     }
     if (out.step == 21)
+    {
       EXPECT_EQ(v.faults[0].fault.target, FaultTarget::kRotor3);
+    }
   }
 }
 
