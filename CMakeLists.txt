@@ -288,6 +288,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_range_model.cpp
     test/core/test_sensor_mount.cpp
     test/core/test_sensor_suite.cpp
+    test/core/test_sensor_faults.cpp
     test/core/test_contacts.cpp
     test/core/test_swarm.cpp
     test/core/test_output_schedule.cpp

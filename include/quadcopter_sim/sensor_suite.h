@@ -174,6 +174,17 @@ class SensorSuite
   void sample(const DueOutputs& due, const State& truth, std::uint64_t step, double time, bool noisy,
               SensorSamples* out);
 
+  /// The noise-free readings of the true state, as sample() measures them with `noisy`
+  /// false (the covariances zero): they draw nothing and advance nothing. The truth
+  /// from which a noise_scale fault scales a sample's error (Vehicle::sample()).
+  GnssReading gnssTruth(const State& truth) const;
+  MagReading magTruth(const State& truth) const;
+  RangeReading rangeTruth(const State& truth) const;
+  /// The number of samples the delay line of a sensor stream (gnss, baro, mag, range)
+  /// holds: a line of as many truths follows every sample from its measurement to its
+  /// publication. 1 for the other streams.
+  std::size_t delayLineCapacity(OutputStream stream) const;
+
   /// Re-seeds every model and empties the delay lines (what was measured before the
   /// reset is not published after it).
   void reset(std::uint64_t seed);

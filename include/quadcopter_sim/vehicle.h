@@ -22,6 +22,7 @@
 #include "quadcopter_sim/input_result.h"
 #include "quadcopter_sim/output_schedule.h"
 #include "quadcopter_sim/parameters.h"
+#include "quadcopter_sim/random.h"
 #include "quadcopter_sim/sensor_suite.h"
 #include "quadcopter_sim/simulator.h"
 #include "quadcopter_sim/state.h"
@@ -188,8 +189,15 @@ struct VehicleSample
   State state;             ///< the truth: odom, tf, rotor_speeds, markers
   bool has_imu = false;
   ImuSample imu;
+  /// The step and simulated time the IMU sample measures: its message's stamp. `step`
+  /// and `time` except under a delay fault, which publishes an earlier sample.
+  std::uint64_t imu_step = 0;
+  double imu_time = 0.0;
   bool has_odometry_sensor = false;
   OdometrySample odometry_sensor;
+  /// The same for the odometry sensor's sample.
+  std::uint64_t odometry_sensor_step = 0;
+  double odometry_sensor_time = 0.0;
   /// The samples of the sensor suite published at this step (each with its own
   /// measurement time when delayed).
   SensorSamples sensors;
@@ -336,6 +344,15 @@ class Vehicle
   /// model, so the same seed gives the same samples in every front end (the node's
   /// historic order: the IMU first, then the odometry sensor). The other flags of `due` are ignored.
   /// With the noise switched off the samples are the truth.
+  ///
+  /// Sensor faults (faults.h, docs/noise.md "Sensor faults") act here, on the samples
+  /// of whatever faults are active when it is called (a fault injected at stepCount()
+  /// n acts on the samples from step n + 1; one ending at until_step still on the
+  /// sample of until_step), after the models have drawn exactly as without them. Per
+  /// stream, in this order: noise_scale, then bias on the value; stuck; garbage; delay;
+  /// off, then intermittent. A sample not published (off, intermittent, a delay line
+  /// still filling) has has_imu / has_odometry_sensor / Published::has false; those of
+  /// off and intermittent are counted (VehicleCounters::fault_dropped_samples).
   void sample(const DueOutputs& due, VehicleSample* out);
   /// sample() with schedule().due(stepCount()).
   void sampleDue(VehicleSample* out) { sample(schedule_.due(stepCount()), out); }
@@ -422,6 +439,58 @@ class Vehicle
   /// sampling part).
   void configureSensorFaults();
 
+  /// One sensor stream's faults as sample() applies them, made by
+  /// configureSensorFaults() from active_faults_. What a fault keeps between samples
+  /// (the stuck copy, the delay line, the truth line) belongs to the fault that made
+  /// it (its since_step) and is allocated when that fault starts; it is kept while the
+  /// fault goes on through other faults' changes. `Sample` is what the stream publishes.
+  template <class Sample>
+  struct StreamFaults
+  {
+    struct Entry
+    {
+      std::uint64_t step = 0;
+      double time = 0.0;
+      Sample sample;
+    };
+    bool active = false;  ///< some fault acts on the stream
+    bool off = false;
+    bool stuck = false;
+    bool bias = false;
+    bool noise_scale = false;
+    bool delay = false;
+    bool intermittent = false;
+    bool garbage = false;
+    std::array<double, 6> bias_value{};  ///< the step, per axis as faults.h lists them
+    double scale = 1.0;                  ///< noise_scale s
+    double drop_probability = 0.0;       ///< intermittent p
+    double garbage_value = 0.0;          ///< NaN, +Inf or -1e30
+    /// since_step of the stuck and delay faults the state below belongs to.
+    std::uint64_t stuck_since = 0, delay_since = 0;
+    bool stuck_taken = false;  ///< stuck_sample holds the first sample of the fault
+    Sample stuck_sample;
+    /// Delay of D publications: the last D publications of the stream, oldest at
+    /// delay_head (a ring of D entries, filled in the fault's first D publications).
+    std::vector<Entry> delay_ring;
+    std::size_t delay_head = 0, delay_count = 0;
+    /// noise_scale of a suite stream: the noise-free reading at each measurement step
+    /// since the fault started, until its (possibly delayed) publication.
+    DelayLine<Sample> truth_line;
+  };
+  /// Makes one stream's StreamFaults from active_faults_; `truth_capacity` is the
+  /// truth line's for a suite stream (0: none). True when some fault acts on it.
+  template <class Sample>
+  bool configureStream(StreamFaults<Sample>* f, FaultTarget target, std::size_t truth_capacity);
+  /// stuck, garbage, delay, off and intermittent on a sample about to be published
+  /// (`index` = sensorIndex()): false when it is not published; otherwise *value,
+  /// *step and *time are what is published. `garbage(Sample*, double)` writes the
+  /// garbage value into every measured field.
+  template <class Sample, class Garbage>
+  bool passStream(StreamFaults<Sample>* f, int index, Sample* value, std::uint64_t* step, double* time,
+                  const Garbage& garbage);
+  /// The sensor faults on the samples sample() has just taken (sensor_faults_active_).
+  void applySensorFaults(const DueOutputs& due, VehicleSample* out);
+
   // What step() reads comes first, together, so that a swarm stepping many vehicles
   // touches a few cache lines of each (a Vehicle is ~6.5 kB with its sensor suite;
   // the noise models and the suite come after it).
@@ -462,6 +531,15 @@ class Vehicle
   std::vector<ActiveFault> active_faults_;
   std::uint64_t fault_changes_ = 0;
   bool sensor_faults_active_ = false;  ///< some sensor fault acts (sample() applies them)
+  StreamFaults<ImuSample> imu_faults_;
+  StreamFaults<OdometrySample> odometry_faults_;
+  StreamFaults<GnssReading> gnss_faults_;
+  StreamFaults<BaroSample> baro_faults_;
+  StreamFaults<MagReading> mag_faults_;
+  StreamFaults<RangeReading> range_faults_;
+  /// The intermittent faults' draws, one generator per stream (sensorIndex()), seeded
+  /// at construction and by reset() from config_.seed and a constant of the stream's own.
+  std::array<Xoshiro256PlusPlus, kSensorFaultTargetCount> drop_generators_;
 };
 
 }  // namespace quadcopter_sim

@@ -204,6 +204,50 @@ void SensorSuite::sample(const DueOutputs& due, const State& truth, std::uint64_
          &out->range);
 }
 
+GnssReading SensorSuite::gnssTruth(const State& truth) const
+{
+  GnssReading r;
+  r.sample = gnss_model_.truth(pointPosition(truth, config_.gnss_mount.position),
+                               pointVelocity(truth, config_.gnss_mount.position));
+  return r;
+}
+
+MagReading SensorSuite::magTruth(const State& truth) const
+{
+  MagReading r;
+  r.field = mag_model_.truth(truth.orientation * mag_rotation_);
+  return r;
+}
+
+RangeReading SensorSuite::rangeTruth(const State& truth) const
+{
+  RangeReading r;
+  r.range = range_model_.truth(rayDistanceToGround(pointPosition(truth, config_.range_mount.position),
+                                                   truth.orientation * range_axis_, ground_height_));
+  r.min_range = config_.range.min_range;
+  r.max_range = config_.range.max_range;
+  r.field_of_view = config_.range.field_of_view;
+  r.radiation_type = config_.range.radiation_type;
+  return r;
+}
+
+std::size_t SensorSuite::delayLineCapacity(OutputStream stream) const
+{
+  switch (stream)
+  {
+    case OutputStream::kGnss:
+      return gnss_line_.capacity();
+    case OutputStream::kBaro:
+      return baro_line_.capacity();
+    case OutputStream::kMag:
+      return mag_line_.capacity();
+    case OutputStream::kRange:
+      return range_line_.capacity();
+    default:
+      return 1;
+  }
+}
+
 void SensorSuite::imuAtMount(const Eigen::Vector3d& nu, const Eigen::Vector3d& f, const Eigen::Vector3d& nu_dot,
                              const Eigen::Quaterniond& q, Eigen::Vector3d* rate, Eigen::Vector3d* specific_force,
                              Eigen::Quaterniond* orientation) const

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -81,6 +82,37 @@ std::string stateProblem(const Parameters& params, const VehicleLimits& limits, 
   if (problem.empty())
     problem = beyondLimit("body rates", body_rates.stableNorm(), "max_body_rate", limits.max_body_rate, "rad/s");
   return problem;
+}
+
+/// The constants mixed into the seed of each stream's intermittent draws (sensorIndex()).
+constexpr std::uint64_t kDropStreams[kSensorFaultTargetCount] = {
+  0x494d552d64726f70ull,  // "IMU-drop"
+  0x4f444f4d2d64726full,  // "ODOM-dro"
+  0x474e53532d64726full,  // "GNSS-dro"
+  0x4241524f2d64726full,  // "BARO-dro"
+  0x4d41472d64726f70ull,  // "MAG-drop"
+  0x524e472d64726f70ull,  // "RNG-drop"
+};
+
+void seedDropGenerators(std::uint64_t seed, std::array<Xoshiro256PlusPlus, kSensorFaultTargetCount>* generators)
+{
+  for (int i = 0; i < kSensorFaultTargetCount; ++i)
+    (*generators)[i].seed(noiseSourceSeed(seed, kDropStreams[i]));
+}
+
+/// noise_scale: truth + s (sample - truth).
+Eigen::Vector3d scaled(const Eigen::Vector3d& truth, const Eigen::Vector3d& sample, double s)
+{
+  return truth + s * (sample - truth);
+}
+
+/// noise_scale of an attitude: the error rotation sample truth^-1 (a rotation about
+/// the world axes, as the IMU and odometry models apply theirs) with its angle times s,
+/// applied to the truth.
+Eigen::Quaterniond scaled(const Eigen::Quaterniond& truth, const Eigen::Quaterniond& sample, double s)
+{
+  const Eigen::AngleAxisd error(sample * truth.conjugate());
+  return (Eigen::Quaterniond(Eigen::AngleAxisd(s * error.angle(), error.axis())) * truth).normalized();
 }
 
 const VehicleConfig& validated(const VehicleConfig& config)
@@ -243,6 +275,7 @@ Vehicle::Vehicle(const VehicleConfig& config)
   for (const ScheduledFault& f : schedule_faults_)
     schedule_steps_.push_back(static_cast<std::uint64_t>(std::llround(f.at / h)));
   next_fault_event_ = schedule_steps_.empty() ? UINT64_MAX : schedule_steps_.front();
+  seedDropGenerators(config.seed, &drop_generators_);
 }
 
 // --- faults -----------------------------------------------------------------------
@@ -372,13 +405,307 @@ void Vehicle::faultsChanged()
   ++fault_changes_;
 }
 
+template <class Sample>
+bool Vehicle::configureStream(StreamFaults<Sample>* f, FaultTarget target, std::size_t truth_capacity)
+{
+  // At most one active fault per type (a new one of the same target and type replaces it).
+  const ActiveFault* of[kFaultTypeCount] = {};
+  for (const ActiveFault& a : active_faults_)
+    if (a.fault.target == target)
+      of[static_cast<int>(a.fault.type)] = &a;
+  const auto fault = [&of](FaultType type) { return of[static_cast<int>(type)]; };
+  const int index = sensorIndex(target);
+
+  f->off = fault(FaultType::kOff) != nullptr;
+
+  // stuck: a fault that goes on keeps its copy; a new one takes its first sample.
+  const ActiveFault* stuck = fault(FaultType::kStuck);
+  if (stuck == nullptr || !f->stuck || f->stuck_since != stuck->since_step)
+    f->stuck_taken = false;
+  f->stuck = stuck != nullptr;
+  f->stuck_since = stuck != nullptr ? stuck->since_step : 0;
+
+  const ActiveFault* bias = fault(FaultType::kBias);
+  f->bias = bias != nullptr;
+  f->bias_value = bias != nullptr ? bias->fault.value : std::array<double, 6>{};
+
+  // noise_scale: a suite stream's truths are recorded from the fault's start on.
+  const ActiveFault* scale = fault(FaultType::kNoiseScale);
+  if (scale != nullptr && truth_capacity > 0 && !f->noise_scale)
+  {
+    if (f->truth_line.capacity() != truth_capacity)
+      f->truth_line = DelayLine<Sample>(truth_capacity);
+    f->truth_line.clear();
+  }
+  if (scale == nullptr)
+    f->truth_line.clear();
+  f->noise_scale = scale != nullptr;
+  f->scale = scale != nullptr ? scale->fault.value[0] : 1.0;
+
+  // delay d: D = d x rate publications (a whole number, faultProblem()). A fault that
+  // goes on keeps its line; a new one (or a new d) starts an empty one; at the end,
+  // what is still queued is dropped.
+  const ActiveFault* delay = fault(FaultType::kDelay);
+  if (delay != nullptr)
+  {
+    const auto periods = static_cast<std::size_t>(
+        std::max<long long>(1, std::llround(delay->fault.value[0] * fault_limits_.stream_rate[index])));
+    if (!f->delay || f->delay_since != delay->since_step || f->delay_ring.size() != periods)
+    {
+      f->delay_ring.assign(periods, typename StreamFaults<Sample>::Entry());
+      f->delay_head = f->delay_count = 0;
+      f->delay_since = delay->since_step;
+    }
+  }
+  else if (f->delay)
+  {
+    std::vector<typename StreamFaults<Sample>::Entry>().swap(f->delay_ring);
+    f->delay_head = f->delay_count = 0;
+  }
+  f->delay = delay != nullptr;
+
+  const ActiveFault* intermittent = fault(FaultType::kIntermittent);
+  f->intermittent = intermittent != nullptr;
+  f->drop_probability = intermittent != nullptr ? intermittent->fault.value[0] : 0.0;
+
+  const ActiveFault* garbage = fault(FaultType::kGarbage);
+  f->garbage = garbage != nullptr;
+  if (garbage != nullptr)
+  {
+    const double g = garbage->fault.value[0];
+    f->garbage_value = g == 0.0 ? std::numeric_limits<double>::quiet_NaN() :
+                                  (g == 1.0 ? std::numeric_limits<double>::infinity() : -1e30);
+  }
+
+  f->active = f->off || f->stuck || f->bias || f->noise_scale || f->delay || f->intermittent || f->garbage;
+  return f->active;
+}
+
 void Vehicle::configureSensorFaults()
 {
-  // TODO(issue 20, sensor faults): the per-stream state that sample() applies.
-  sensor_faults_active_ = false;
-  for (const ActiveFault& a : active_faults_)
-    if (!isRotor(a.fault.target))
-      sensor_faults_active_ = true;
+  bool any = false;
+  any = configureStream(&imu_faults_, FaultTarget::kImu, 0) || any;
+  any = configureStream(&odometry_faults_, FaultTarget::kOdometrySensor, 0) || any;
+  any = configureStream(&gnss_faults_, FaultTarget::kGnss, sensors_.delayLineCapacity(OutputStream::kGnss)) || any;
+  // The barometer's samples carry their truth (BaroSample::true_pressure): no truth line.
+  any = configureStream(&baro_faults_, FaultTarget::kBaro, 0) || any;
+  any = configureStream(&mag_faults_, FaultTarget::kMag, sensors_.delayLineCapacity(OutputStream::kMag)) || any;
+  any = configureStream(&range_faults_, FaultTarget::kRange, sensors_.delayLineCapacity(OutputStream::kRange)) || any;
+  sensor_faults_active_ = any;
+}
+
+template <class Sample, class Garbage>
+bool Vehicle::passStream(StreamFaults<Sample>* f, int index, Sample* value, std::uint64_t* step, double* time,
+                         const Garbage& garbage)
+{
+  if (f->stuck)
+  {
+    if (f->stuck_taken)
+      *value = f->stuck_sample;  // with the stamp of this publication
+    else
+    {
+      f->stuck_sample = *value;
+      f->stuck_taken = true;
+    }
+  }
+  if (f->garbage)
+    garbage(value, f->garbage_value);
+  if (f->delay)
+  {
+    // The publication of D publications ago goes out now, with its stamp; this one
+    // takes its place in the ring. In the fault's first D publications nothing goes out.
+    const std::size_t n = f->delay_ring.size();
+    if (f->delay_count < n)
+    {
+      typename StreamFaults<Sample>::Entry& e = f->delay_ring[(f->delay_head + f->delay_count) % n];
+      e.step = *step;
+      e.time = *time;
+      e.sample = *value;
+      ++f->delay_count;
+      return false;
+    }
+    typename StreamFaults<Sample>::Entry& e = f->delay_ring[f->delay_head];
+    std::swap(e.step, *step);
+    std::swap(e.time, *time);
+    std::swap(e.sample, *value);
+    f->delay_head = (f->delay_head + 1) % n;
+  }
+  bool dropped = f->off;
+  if (!dropped && f->intermittent)
+  {
+    // u uniform in [0, 1) from the top 53 bits of one output: dropped when u < p.
+    const double u = static_cast<double>(drop_generators_[index]() >> 11) * 0x1.0p-53;
+    dropped = u < f->drop_probability;
+  }
+  if (dropped)
+  {
+    ++counters_.fault_dropped_samples[index];
+    return false;
+  }
+  return true;
+}
+
+void Vehicle::applySensorFaults(const DueOutputs& due, VehicleSample* out)
+{
+  const State& s = simulator_.state();
+  if (out->has_imu && imu_faults_.active)
+  {
+    StreamFaults<ImuSample>& f = imu_faults_;
+    ImuSample& y = out->imu;
+    if (f.noise_scale)
+    {
+      // The truth at the IMU's mount, as sample() gives it to the model.
+      Eigen::Vector3d rate = s.body_rates;
+      Eigen::Vector3d specific_force = simulator_.specificForce();
+      Eigen::Quaterniond orientation = s.orientation;
+      if (sensors_.imuMounted())
+        sensors_.imuAtMount(s.body_rates, simulator_.specificForce(), simulator_.angularAcceleration(),
+                            s.orientation, &rate, &specific_force, &orientation);
+      y.angular_velocity = scaled(rate, y.angular_velocity, f.scale);
+      y.linear_acceleration = scaled(specific_force, y.linear_acceleration, f.scale);
+      y.orientation = scaled(orientation, y.orientation, f.scale);
+      y.gyroscope_bias *= f.scale;
+      y.accelerometer_bias *= f.scale;
+    }
+    if (f.bias)
+    {
+      const Eigen::Vector3d accelerometer(f.bias_value[0], f.bias_value[1], f.bias_value[2]);
+      const Eigen::Vector3d gyroscope(f.bias_value[3], f.bias_value[4], f.bias_value[5]);
+      y.linear_acceleration += accelerometer;
+      y.accelerometer_bias += accelerometer;
+      y.angular_velocity += gyroscope;
+      y.gyroscope_bias += gyroscope;
+    }
+    out->has_imu = passStream(&f, sensorIndex(FaultTarget::kImu), &y, &out->imu_step, &out->imu_time,
+                              [](ImuSample* x, double g)
+                              {
+                                x->angular_velocity.setConstant(g);
+                                x->linear_acceleration.setConstant(g);
+                                x->orientation.coeffs().setConstant(g);
+                              });
+  }
+  if (out->has_odometry_sensor && odometry_faults_.active)
+  {
+    StreamFaults<OdometrySample>& f = odometry_faults_;
+    OdometrySample& y = out->odometry_sensor;
+    if (f.noise_scale)
+    {
+      OdometrySample t;  // the truth at the sensor's mount, as the model was given it
+      sensors_.odometryAtMount(s, &t.position, &t.orientation, &t.linear_velocity, &t.angular_velocity);
+      y.position = scaled(t.position, y.position, f.scale);
+      y.orientation = scaled(t.orientation, y.orientation, f.scale);
+      y.linear_velocity = scaled(t.linear_velocity, y.linear_velocity, f.scale);
+      y.angular_velocity = scaled(t.angular_velocity, y.angular_velocity, f.scale);
+    }
+    if (f.bias)
+    {
+      y.position += Eigen::Vector3d(f.bias_value[0], f.bias_value[1], f.bias_value[2]);
+      y.linear_velocity += Eigen::Vector3d(f.bias_value[3], f.bias_value[4], f.bias_value[5]);
+    }
+    out->has_odometry_sensor =
+        passStream(&f, sensorIndex(FaultTarget::kOdometrySensor), &y, &out->odometry_sensor_step,
+                   &out->odometry_sensor_time,
+                   [](OdometrySample* x, double g)
+                   {
+                     x->position.setConstant(g);
+                     x->orientation.coeffs().setConstant(g);
+                     x->linear_velocity.setConstant(g);
+                     x->angular_velocity.setConstant(g);
+                   });
+  }
+  SensorSamples& o = out->sensors;
+  const std::uint64_t step = stepCount();
+  const double now = time();
+  if (gnss_faults_.active)
+  {
+    StreamFaults<GnssReading>& f = gnss_faults_;
+    if (f.noise_scale && due.measure_gnss)
+      f.truth_line.push(step, now, sensors_.gnssTruth(s));
+    if (o.gnss.has)
+    {
+      GnssSample& y = o.gnss.value.sample;
+      bool moved = false;
+      if (f.noise_scale)
+      {
+        if (const DelayLine<GnssReading>::Entry* t = f.truth_line.take(o.gnss.step))
+        {
+          y.position_enu = scaled(t->sample.sample.position_enu, y.position_enu, f.scale);
+          y.velocity_enu = scaled(t->sample.sample.velocity_enu, y.velocity_enu, f.scale);
+          y.position_error *= f.scale;
+          moved = true;
+        }
+      }
+      if (f.bias)
+      {
+        const Eigen::Vector3d b(f.bias_value[0], f.bias_value[1], f.bias_value[2]);
+        y.position_enu += b;
+        y.position_error += b;
+        moved = true;
+      }
+      if (moved)
+        y.fix = sensors_.localFrame().toGeodetic(y.position_enu);
+      o.gnss.has = passStream(&f, sensorIndex(FaultTarget::kGnss), &o.gnss.value, &o.gnss.step, &o.gnss.time,
+                              [](GnssReading* x, double g)
+                              {
+                                x->sample.fix.latitude_deg = x->sample.fix.longitude_deg = x->sample.fix.altitude_m = g;
+                                x->sample.position_enu.setConstant(g);
+                                x->sample.velocity_enu.setConstant(g);
+                              });
+    }
+  }
+  if (baro_faults_.active && o.baro.has)
+  {
+    StreamFaults<BaroSample>& f = baro_faults_;
+    BaroSample& y = o.baro.value;
+    if (f.noise_scale)
+    {
+      y.pressure = y.true_pressure + f.scale * (y.pressure - y.true_pressure);
+      y.bias *= f.scale;
+    }
+    if (f.bias)
+    {
+      y.pressure += f.bias_value[0];
+      y.bias += f.bias_value[0];
+    }
+    o.baro.has = passStream(&f, sensorIndex(FaultTarget::kBaro), &y, &o.baro.step, &o.baro.time,
+                            [](BaroSample* x, double g) { x->pressure = g; });
+  }
+  if (mag_faults_.active)
+  {
+    StreamFaults<MagReading>& f = mag_faults_;
+    if (f.noise_scale && due.measure_mag)
+      f.truth_line.push(step, now, sensors_.magTruth(s));
+    if (o.mag.has)
+    {
+      MagReading& y = o.mag.value;
+      if (f.noise_scale)
+        if (const DelayLine<MagReading>::Entry* t = f.truth_line.take(o.mag.step))
+          y.field = scaled(t->sample.field, y.field, f.scale);
+      if (f.bias)
+        y.field += Eigen::Vector3d(f.bias_value[0], f.bias_value[1], f.bias_value[2]);
+      o.mag.has = passStream(&f, sensorIndex(FaultTarget::kMag), &y, &o.mag.step, &o.mag.time,
+                             [](MagReading* x, double g) { x->field.setConstant(g); });
+    }
+  }
+  if (range_faults_.active)
+  {
+    StreamFaults<RangeReading>& f = range_faults_;
+    if (f.noise_scale && due.measure_range)
+      f.truth_line.push(step, now, sensors_.rangeTruth(s));
+    if (o.range.has)
+    {
+      RangeReading& y = o.range.value;
+      // A reading of -Inf (too close) or +Inf (no return) stays as it is.
+      if (f.noise_scale && std::isfinite(y.range))
+        if (const DelayLine<RangeReading>::Entry* t = f.truth_line.take(o.range.step))
+          if (std::isfinite(t->sample.range))
+            y.range = t->sample.range + f.scale * (y.range - t->sample.range);
+      if (f.bias && std::isfinite(y.range))
+        y.range += f.bias_value[0];
+      o.range.has = passStream(&f, sensorIndex(FaultTarget::kRange), &y, &o.range.step, &o.range.time,
+                               [](RangeReading* x, double g) { x->range = g; });
+    }
+  }
 }
 
 InputResult Vehicle::reject(std::string reason, std::uint64_t* counter)
@@ -535,6 +862,7 @@ InputResult Vehicle::reset()
   imu_model_.reset(config_.seed);  // the same random sequence as from the start
   odometry_model_.reset(config_.seed);
   sensors_.reset(config_.seed);
+  seedDropGenerators(config_.seed, &drop_generators_);
   wind_ = config_.wind;
   wrench_ = ExternalWrench();
   disturbance_dirty_ = true;
@@ -643,6 +971,8 @@ void Vehicle::sample(const DueOutputs& due, VehicleSample* out)
   out->has_imu = due.imu;
   if (due.imu)
   {
+    out->imu_step = out->step;
+    out->imu_time = out->time;
     // The truth at the IMU's mount (the centre of mass unless imu/position or
     // imu/rpy say otherwise: then the lever arm's nu_dot x r + nu x (nu x r)).
     Eigen::Vector3d rate = s.body_rates;
@@ -667,6 +997,8 @@ void Vehicle::sample(const DueOutputs& due, VehicleSample* out)
   out->has_odometry_sensor = due.odometry_sensor;
   if (due.odometry_sensor)
   {
+    out->odometry_sensor_step = out->step;
+    out->odometry_sensor_time = out->time;
     if (!sensors_.odometryMounted())
     {
       if (noise_enabled_)
@@ -694,6 +1026,9 @@ void Vehicle::sample(const DueOutputs& due, VehicleSample* out)
     sensors_.sample(due, s, stepCount(), time(), noise_enabled_, &out->sensors);
   else
     out->sensors.clear();
+  // The faults act on the samples as taken: the models drew as without them.
+  if (sensor_faults_active_)
+    applySensorFaults(due, out);
 }
 
 VehicleCounters Vehicle::counters() const
