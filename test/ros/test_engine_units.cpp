@@ -126,6 +126,7 @@ StepOutput stepOf(std::uint64_t step, std::size_t vehicles, bool imu_only)
     v.sample.state.position.x() = static_cast<double>(i);
     v.sample.state.position.z() = out.time;
     v.due.imu = true;
+    v.sample.has_imu = true;  // as Vehicle::sample() marks a due IMU sample (a fault may not)
     v.due.odom = v.due.tf = v.due.rotor_speeds = v.due.markers = !imu_only;
   }
   return out;

@@ -339,18 +339,24 @@ void BagSink::write(const StepOutput& out)
     const VehicleDescription& d = vehicles_[i];
     VehicleSlot& s = slot.vehicles[i];
     s.odom = v.due.odom && record.odom;
-    s.imu = v.due.imu && record.imu;
+    // has_imu / has_odometry_sensor false: a fault held the sample back (off,
+    // intermittent, delay); a delayed sample keeps the stamp of its measurement.
+    s.imu = v.due.imu && v.sample.has_imu && record.imu;
     s.rotor_speeds = v.due.rotor_speeds && record.rotor_speeds;
-    s.odometry_sensor = v.due.odometry_sensor && record.odometry_sensor;
+    s.odometry_sensor = v.due.odometry_sensor && v.sample.has_odometry_sensor && record.odometry_sensor;
     if (s.odom)
       s.odom_message = toOdometry(v.sample.state, out.stamp, d.world_frame, d.base_frame);
     if (s.imu)
-      s.imu_message = toImu(v.sample.imu, *v.imu_model, out.stamp, d.imu_frame);
+      s.imu_message = toImu(v.sample.imu, *v.imu_model,
+                            v.sample.imu_step == v.sample.step ? out.stamp : stampAt(out.origin, v.sample.imu_time),
+                            d.imu_frame);
     if (s.rotor_speeds)
       s.rotor_speeds_message = toRotorSpeeds(v.sample.state.rotor_speeds, out.stamp, d.base_frame);
     if (s.odometry_sensor)
-      s.odometry_sensor_message =
-          toOdometry(v.sample.odometry_sensor, *v.odometry_model, out.stamp, d.world_frame, d.odometry_sensor_frame);
+      s.odometry_sensor_message = toOdometry(
+          v.sample.odometry_sensor, *v.odometry_model,
+          v.sample.odometry_sensor_step == v.sample.step ? out.stamp : stampAt(out.origin, v.sample.odometry_sensor_time),
+          d.world_frame, d.odometry_sensor_frame);
     const SensorSamples& sensors = v.sample.sensors;
     s.gnss = v.due.gnss && sensors.gnss.has && d.gnss && record.gnss;
     if (s.gnss)

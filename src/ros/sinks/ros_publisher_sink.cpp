@@ -130,16 +130,23 @@ void RosPublisherSink::publish(const StepOutput& out)
       mark();
       p.odom.publish(boost::make_shared<nav_msgs::Odometry>(toOdometry(v.sample.state, out.stamp, d.world_frame, d.base_frame)));
     }
-    if (v.due.imu)
+    // has_imu / has_odometry_sensor false: a fault held the sample back (off,
+    // intermittent, delay); a delayed sample keeps the stamp of its measurement.
+    if (v.due.imu && v.sample.has_imu)
     {
       mark();
-      p.imu.publish(boost::make_shared<sensor_msgs::Imu>(toImu(v.sample.imu, *v.imu_model, out.stamp, d.imu_frame)));
+      const ros::Time stamp =
+          v.sample.imu_step == v.sample.step ? out.stamp : stampAt(out.origin, v.sample.imu_time);
+      p.imu.publish(boost::make_shared<sensor_msgs::Imu>(toImu(v.sample.imu, *v.imu_model, stamp, d.imu_frame)));
     }
-    if (v.due.odometry_sensor && p.odometry_sensor)
+    if (v.due.odometry_sensor && v.sample.has_odometry_sensor && p.odometry_sensor)
     {
       mark();
+      const ros::Time stamp = v.sample.odometry_sensor_step == v.sample.step ?
+                                  out.stamp :
+                                  stampAt(out.origin, v.sample.odometry_sensor_time);
       p.odometry_sensor.publish(boost::make_shared<nav_msgs::Odometry>(
-          toOdometry(v.sample.odometry_sensor, *v.odometry_model, out.stamp, d.world_frame, d.odometry_sensor_frame)));
+          toOdometry(v.sample.odometry_sensor, *v.odometry_model, stamp, d.world_frame, d.odometry_sensor_frame)));
     }
     const SensorSamples& sensors = v.sample.sensors;
     if (v.due.gnss && sensors.gnss.has && p.gnss_fix)
