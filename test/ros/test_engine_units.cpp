@@ -1,5 +1,7 @@
 // The engine's pieces that need no master: the input queue and the bag sink.
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -9,6 +11,7 @@
 #include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
+#include <sensor_msgs/Imu.h>
 #include <tf2_msgs/TFMessage.h>
 #include <visualization_msgs/MarkerArray.h>
 
@@ -190,6 +193,66 @@ TEST(BagSink, WritesEveryVehicleWithOneTfAndOneMarkerArrayPerStep)
       EXPECT_EQ(markers->markers.back().ns, "/b");
     }
   }
+}
+
+TEST(BagSink, PassesAFaultsGarbageAndDelayedStampsAndSkipsWhatAFaultHeldBack)
+{
+  // Sensor faults (Vehicle::sample()): a garbage sample's NaN / +Inf / -1e30 go into the
+  // messages as they are; a sample held back (has_ false) is not written; a delayed one
+  // carries the stamp of its measurement.
+  const std::string path = testing::TempDir() + "bag_sink_faults.bag";
+  const ImuModel imu_model(ImuNoiseParameters(), 200.0, 0);
+  const OdometryNoiseModel odometry_model(OdometryNoiseParameters(), 0);
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  BagSinkOptions options;
+  options.vehicles = { VehicleBagTopics::under("/a") };
+  {
+    BagWriter bag(path);
+    BagSink sink(&bag, options, { vehicle("a") });
+    for (std::uint64_t k = 0; k < 10; ++k)
+    {
+      StepOutput out = stepOf(k, 1, true);
+      VehicleOutput& v = out.vehicles[0];
+      v.imu_model = &imu_model;
+      v.odometry_model = &odometry_model;
+      v.sample.step = v.sample.imu_step = k;
+      v.sample.has_imu = k % 3 != 1;
+      v.sample.imu.angular_velocity.setConstant(nan);
+      v.sample.imu.linear_acceleration.setConstant(inf);
+      v.sample.imu.orientation.coeffs().setConstant(-1e30);
+      v.due.odometry_sensor = v.sample.has_odometry_sensor = true;
+      v.sample.odometry_sensor_step = k == 0 ? 0 : k - 1;  // delayed by one step of 0.01 s
+      v.sample.odometry_sensor_time = out.time - (k == 0 ? 0.0 : 0.01);
+      v.sample.odometry_sensor.position.setConstant(nan);
+      v.sample.odometry_sensor.linear_velocity.setConstant(-inf);
+      sink.write(out);
+    }
+    sink.finish();
+    bag.close();
+  }
+  rosbag::Bag bag(path, rosbag::bagmode::Read);
+  std::size_t imu = 0, odometry = 0;
+  for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery("/a/imu")))
+  {
+    const auto message = m.instantiate<sensor_msgs::Imu>();
+    ASSERT_TRUE(message);
+    EXPECT_TRUE(std::isnan(message->angular_velocity.x));
+    EXPECT_EQ(message->linear_acceleration.z, inf);
+    EXPECT_EQ(message->orientation.w, -1e30);
+    EXPECT_EQ(message->header.stamp, m.getTime());
+    ++imu;
+  }
+  EXPECT_EQ(imu, 7u);  // steps 1, 4 and 7 held back
+  for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery("/a/odometry_sensor/odom")))
+  {
+    const auto message = m.instantiate<nav_msgs::Odometry>();
+    ASSERT_TRUE(message);
+    EXPECT_TRUE(std::isnan(message->pose.pose.position.y));
+    EXPECT_EQ(message->twist.twist.linear.x, -inf);
+    EXPECT_NEAR((m.getTime() - message->header.stamp).toSec(), odometry == 0 ? 0.0 : 0.01, 1e-9);
+    ++odometry;
+  }
+  EXPECT_EQ(odometry, 10u);
 }
 
 TEST(BagSink, RecordsOnlyTheSelectedStreams)
