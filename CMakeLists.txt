@@ -278,6 +278,7 @@ if(CATKIN_ENABLE_TESTING)
     test/core/test_simulator.cpp
     test/core/test_euler_lagrange.cpp
     test/core/test_faults.cpp
+    test/core/test_rotor_faults.cpp
     test/core/test_controller.cpp
     test/core/test_flight_controller.cpp
     test/core/test_baro_model.cpp

@@ -82,6 +82,7 @@ using quadcopter_sim::ImuModel;
 using quadcopter_sim::ImuNoiseParameters;
 using quadcopter_sim::IntegratorType;
 using quadcopter_sim::Parameters;
+using quadcopter_sim::RotorFaults;
 using quadcopter_sim::Simulator;
 using quadcopter_sim::SimulatorOptions;
 using quadcopter_sim::State;
@@ -436,7 +437,8 @@ BENCHMARK(BM_VehicleStepSampleSensors);
 BENCHMARK(BM_VehicleFleetStepSample)->Arg(400)->Arg(1000);
 BENCHMARK(BM_VehicleFleetStepSampleSensors)->Arg(400);
 
-/// `--profile <ne|ne_imu|ne_lag_imu|el|vehicle|vehicle_sample|vehicle_sensors> <steps>`: only runs that
+/// `--profile <ne|ne_imu|ne_lag_imu|el|ne_fault|ne_lag_imu_fault|el_fault|vehicle|vehicle_sample|vehicle_sensors>
+/// <steps>`: only runs that
 /// many steps of one configuration, without the benchmark library's timing loop, so
 /// that an instruction count (valgrind --tool=callgrind) divided by the steps is
 /// repeatable. vehicle, vehicle_sample and vehicle_sensors are BM_VehicleStep,
@@ -474,23 +476,29 @@ int profile(const std::string& which, long steps)
     std::printf("%ld steps of %s; z = %.17g (%g)\n", steps, which.c_str(), vehicle.state().position.z(), sink);
     return 0;
   }
+  // ne_fault, ne_lag_imu_fault, el_fault: ne, ne_lag_imu and el with rotor 1 at
+  // efficiency 0.9 (a rotor fault: the simulator's faulted path).
+  const bool fault = which == "ne_fault" || which == "ne_lag_imu_fault" || which == "el_fault";
+  const std::string base = fault ? which.substr(0, which.size() - 6) : which;
   Config c;
-  if (which == "ne_lag_imu")
+  if (base == "ne_lag_imu")
   {
     c.motor_time_constant = 0.02;
     c.imu = true;
   }
-  else if (which == "ne_imu")
+  else if (base == "ne_imu")
   {
     c.imu = true;
   }
-  else if (which == "el")
+  else if (base == "el")
   {
     c.model = DynamicsModel::kEulerLagrange;
   }
-  else if (which != "ne")
+  else if (base != "ne")
   {
-    std::fprintf(stderr, "--profile: ne, ne_imu, ne_lag_imu, el, vehicle, vehicle_sample or vehicle_sensors\n");
+    std::fprintf(stderr,
+                 "--profile: ne, ne_imu, ne_lag_imu, el, ne_fault, ne_lag_imu_fault, el_fault, vehicle, "
+                 "vehicle_sample or vehicle_sensors\n");
     return 2;
   }
   Parameters params;
@@ -502,6 +510,12 @@ int profile(const std::string& which, long steps)
   const State start = flyingState(params);
   sim.setState(start);
   sim.setCommand(Eigen::Vector4d(hover + 2.0, hover - 1.0, hover + 1.5, hover - 0.5));
+  if (fault)
+  {
+    RotorFaults faults;
+    faults.efficiency[0] = 0.9;
+    sim.setRotorFaults(faults);
+  }
   ImuModel imu(memsImu(), 200.0, 1);
   double sink = 0.0;
   for (long n = 1; n <= steps; ++n)

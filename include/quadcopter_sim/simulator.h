@@ -52,7 +52,11 @@ class Simulator
 
   /// Replaces the state (the quaternion is normalised; rotor speeds are limited
   /// to [0, max]). Returns false and changes nothing when the state is non-finite
-  /// or its quaternion is far from unit norm (|1 - |q|| > 1e-6).
+  /// or its quaternion is far from unit norm (|1 - |q|| > 1e-6). While a rotor is
+  /// stuck (setRotorFaults()) its stuck speed wins over the speed given here; an off
+  /// rotor takes the given speed and decays from it. So a reset that should start from
+  /// the given speeds clears the rotor faults first (setRotorFaults(RotorFaults()), as
+  /// a vehicle's reset clears its faults), then sets the state.
   bool setState(const State& state);
   /// Sets the simulation time [s] (e.g. on reset). Time then advances as
   /// time + n * time_step (no accumulated rounding).
@@ -71,8 +75,14 @@ class Simulator
   /// is 0 at once with ideal motors); a stuck rotor's speed is set to stuck_speed[i] at
   /// once and held whatever the command; time_constant[i] >= 0 replaces that rotor's
   /// motor time constant. command() stays what was commanded (the controller is not
-  /// told); state().rotor_speeds are the speeds the rotors turn at. RotorFaults() (no
-  /// fault) restores the nominal model exactly (the fast path of a vehicle without faults).
+  /// told); state().rotor_speeds are the speeds the rotors turn at (a stuck rotor's is
+  /// stuck_speed[i] from this call on, in state() at once). Off and stuck together: stuck
+  /// wins. Efficiency and time_constant combine with either. The accelerations below and
+  /// resting() use the faulted rotors too. RotorFaults() (no fault) restores the nominal
+  /// model exactly (the fast path of a vehicle without faults: the same code and the same
+  /// doubles as a simulator never given faults); the rotors then go on from the speeds
+  /// they have (a released stuck rotor from its stuck speed). Per step, a faulted rotor
+  /// costs the wrench of each distinct stage time (no cached wrench; docs/benchmarks.md).
   void setRotorFaults(const RotorFaults& faults);
   const RotorFaults& rotorFaults() const { return rotor_faults_; }
 
@@ -122,7 +132,16 @@ class Simulator
  private:
   template <class Model>
   void integrate(const Model& model);
+  /// integrate()'s step while a rotor has a fault: writes next's kinematic part and
+  /// rotor speeds.
+  template <class Model>
+  void integrateFaulted(const Model& model, const State& start, bool rest, State* next) const;
   void stepEulerLagrange();
+  /// With rotor faults: the speeds of the rotors after 0, half or a whole step (stage =
+  /// 0, 1, 2) from `speed`, and their accelerations dw/dt, in *acceleration.
+  Eigen::Vector4d faultedSpeeds(int stage, const Eigen::Vector4d& speed, Eigen::Vector4d* acceleration) const;
+  /// With rotor faults: eqs. (6)-(8) with k_i = eta_i k, b_i = eta_i b at faultedSpeeds().
+  RotorWrench faultedWrench(int stage, const Eigen::Vector4d& speed) const;
 
   Parameters params_;
   SimulatorOptions options_;
@@ -143,6 +162,20 @@ class Simulator
   std::uint64_t singular_steps_ = 0;
   RotorFaults rotor_faults_;
   bool rotor_faults_active_ = false;  ///< rotor_faults_.any()
+  /// rotor_faults_ made ready for the steps (setRotorFaults()); used only while
+  /// rotor_faults_active_.
+  struct FaultedRotors
+  {
+    PerRotorMotorModel motors;  ///< each rotor's time constant
+    Eigen::Vector4d efficiency = Eigen::Vector4d::Ones();  ///< eta_i
+    Eigen::Vector4d command_gain = Eigen::Vector4d::Ones();  ///< 0 for an off rotor, else 1
+    Eigen::Vector4d stuck_speed = Eigen::Vector4d::Zero();  ///< [rad/s]
+    bool stuck[4] = { false, false, false, false };
+    bool any_stuck = false;
+    /// No rotor lags (each is ideal or stuck): the speeds are the same at every stage.
+    bool constant_speeds = true;
+  };
+  FaultedRotors faulted_;
 };
 
 }  // namespace quadcopter_sim

@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "quadcopter_sim/dynamics.h"
 #include "quadcopter_sim/euler_lagrange.h"
@@ -76,6 +77,13 @@ bool Simulator::setState(const State& state)
   state_ = state;
   state_.orientation.normalize();
   state_.rotor_speeds = motor_.saturate(state.rotor_speeds);
+  if (rotor_faults_active_ && faulted_.any_stuck)
+  {
+    // A stuck rotor keeps its stuck speed whatever the state says (see the header).
+    for (int i = 0; i < 4; ++i)
+      if (faulted_.stuck[i])
+        state_.rotor_speeds[i] = faulted_.stuck_speed[i];
+  }
   return true;
 }
 
@@ -86,8 +94,16 @@ bool Simulator::resting() const
   // The ground holds the body while the thrust (plus any external force) cannot
   // lift it: the vertical acceleration of the free body would point down.
   // The rotor speeds that the next step starts with (the command, for ideal motors).
-  const Eigen::Vector4d w = motor_.speedAt(0, state_.rotor_speeds, command_);
-  const RotorWrench wrench = rotorWrench(params_, w, Eigen::Vector4d::Zero());
+  RotorWrench wrench;
+  if (rotor_faults_active_)
+  {
+    wrench = faultedWrench(0, state_.rotor_speeds);  // only its thrust is used
+  }
+  else
+  {
+    const Eigen::Vector4d w = motor_.speedAt(0, state_.rotor_speeds, command_);
+    wrench = rotorWrench(params_, w, Eigen::Vector4d::Zero());
+  }
   const Eigen::Vector3d free_acceleration = quadcopter_sim::linearAcceleration(
       params_, state_.orientation * Eigen::Vector3d::UnitZ(), Eigen::Vector3d::Zero(), wrench.thrust, disturbance_);
   return free_acceleration.z() <= 0.0;
@@ -97,6 +113,10 @@ Eigen::Vector3d Simulator::linearAcceleration() const
 {
   if (resting())
     return Eigen::Vector3d::Zero();
+  if (rotor_faults_active_)
+    return quadcopter_sim::linearAcceleration(params_, state_.orientation * Eigen::Vector3d::UnitZ(),
+                                              state_.velocity, faultedWrench(0, state_.rotor_speeds).thrust,
+                                              disturbance_);
   const Eigen::Vector4d w = motor_.speedAt(0, state_.rotor_speeds, command_);
   const RotorWrench wrench = rotorWrench(params_, w, motor_.acceleration(w, command_));
   return quadcopter_sim::linearAcceleration(params_, state_.orientation * Eigen::Vector3d::UnitZ(), state_.velocity,
@@ -107,6 +127,9 @@ Eigen::Vector3d Simulator::angularAcceleration() const
 {
   if (resting())
     return Eigen::Vector3d::Zero();
+  if (rotor_faults_active_)
+    return bodyAngularAcceleration(params_, state_.body_rates, faultedWrench(0, state_.rotor_speeds),
+                                   disturbance_.torque_body);
   const Eigen::Vector4d w = motor_.speedAt(0, state_.rotor_speeds, command_);
   const RotorWrench wrench = rotorWrench(params_, w, motor_.acceleration(w, command_));
   return bodyAngularAcceleration(params_, state_.body_rates, wrench, disturbance_.torque_body);
@@ -138,8 +161,10 @@ void rk4Step(const Model& model, const State& start, double h, const RotorWrench
 
 /// The same for Newton-Euler, by its written-out step, with the stage forces of
 /// `ideal_forces` (kept by the simulator while the command and the disturbance stay the
-/// same) or made once per distinct wrench.
-void rk4Step(const NewtonEulerModel& model, const State& start, double h, const RotorWrench& f0,
+/// same) or made once per distinct wrench. Always inlined: with two callers (the nominal
+/// and the faulted step) GCC would otherwise keep it out of line, at a cost to the
+/// nominal step.
+EIGEN_ALWAYS_INLINE void rk4Step(const NewtonEulerModel& model, const State& start, double h, const RotorWrench& f0,
              const RotorWrench& f_half, const RotorWrench& f_full, const NewtonEulerModel::Forces* ideal_forces,
              bool rest, State* next)
 {
@@ -182,7 +207,12 @@ void Simulator::integrate(const Model& model)
   const State& start = rest ? held : state_;
   const Eigen::Vector4d& c = command_;
   State next = start;
-  if (options_.integrator == IntegratorType::kRk4)
+  if (rotor_faults_active_)
+  {
+    // A rotor has a fault (setRotorFaults()): the faulted speeds and wrench.
+    integrateFaulted(model, start, rest, &next);
+  }
+  else if (options_.integrator == IntegratorType::kRk4)
   {
     // Classical RK4; the rotor speeds follow the exact solution of the motor lag at
     // each stage's time (0, h/2, h/2, h), so the lag is integrated exactly.
@@ -218,7 +248,8 @@ void Simulator::integrate(const Model& model)
     const Eigen::Vector4d w0 = motor_.speedAt(0, start.rotor_speeds, c);
     model.unpack(x0 + h * model.derivative(x0, w0, motor_.acceleration(w0, c), rest), &next);
   }
-  next.rotor_speeds = motor_.speedAt(2, start.rotor_speeds, c);
+  if (!rotor_faults_active_)
+    next.rotor_speeds = motor_.speedAt(2, start.rotor_speeds, c);
 
   if (params_.ground_enabled && next.position.z() < params_.ground_height)
   {
@@ -241,11 +272,100 @@ void Simulator::integrate(const Model& model)
   state_ = next;
 }
 
+// Out of line, so that the nominal path of integrate() is compiled as it was.
+template <class Model>
+__attribute__((noinline)) void Simulator::integrateFaulted(const Model& model, const State& start, bool rest, State* next) const
+{
+  const double h = options_.time_step;
+  const Eigen::Vector4d& s = start.rotor_speeds;
+  const RotorWrench f0 = faultedWrench(0, s);
+  if (options_.integrator == IntegratorType::kRk4)
+  {
+    if (faulted_.constant_speeds)
+    {
+      // Every rotor ideal or stuck: the speeds are the same at every stage, so one
+      // wrench (and, for Newton-Euler, one set of forces) serves the four stages.
+      if constexpr (std::is_same_v<Model, NewtonEulerModel>)
+      {
+        const NewtonEulerModel::Forces forces = model.forces(f0);
+        rk4Step(model, start, h, f0, f0, f0, &forces, rest, next);
+      }
+      else
+      {
+        rk4Step(model, start, h, f0, f0, f0, nullptr, rest, next);
+      }
+    }
+    else
+    {
+      // The rotors' wrench at each distinct stage time (0, h/2, h), the lag of each
+      // lagging rotor solved exactly.
+      rk4Step(model, start, h, f0, faultedWrench(1, s), faultedWrench(2, s), nullptr, rest, next);
+    }
+  }
+  else
+  {
+    using Vector = typename Model::Vector;
+    const Vector x0 = model.pack(start);
+    model.unpack(x0 + h * model.derivative(x0, f0, rest), next);
+  }
+  Eigen::Vector4d unused;
+  next->rotor_speeds = faultedSpeeds(2, s, &unused);
+}
+
+Eigen::Vector4d Simulator::faultedSpeeds(int stage, const Eigen::Vector4d& speed, Eigen::Vector4d* acceleration) const
+{
+  // An off rotor is commanded 0 (command() keeps what was commanded); 1 * c = c exactly.
+  const Eigen::Vector4d c = command_.cwiseProduct(faulted_.command_gain);
+  Eigen::Vector4d w = faulted_.motors.speedAt(stage, speed, c);
+  *acceleration = faulted_.motors.acceleration(w, c);
+  if (faulted_.any_stuck)
+  {
+    // A stuck rotor turns at its stuck speed whatever the command and the motor model.
+    for (int i = 0; i < 4; ++i)
+    {
+      if (faulted_.stuck[i])
+      {
+        w[i] = faulted_.stuck_speed[i];
+        (*acceleration)[i] = 0.0;
+      }
+    }
+  }
+  return w;
+}
+
+RotorWrench Simulator::faultedWrench(int stage, const Eigen::Vector4d& speed) const
+{
+  Eigen::Vector4d w_dot;
+  const Eigen::Vector4d w = faultedSpeeds(stage, speed, &w_dot);
+  return rotorWrench(params_, w, w_dot, faulted_.efficiency);  // eqs. (6)-(8), k_i = eta_i k, b_i = eta_i b
+}
+
 void Simulator::setRotorFaults(const RotorFaults& faults)
 {
-  // TODO(issue 20, rotor faults): their effect on eqs. (6)-(8) and the motor model.
   rotor_faults_ = faults;
   rotor_faults_active_ = faults.any();
+  faulted_ = FaultedRotors();
+  if (!rotor_faults_active_)
+    return;  // the nominal path from the next step on: nothing of faulted_ is read
+  Eigen::Vector4d time_constants;
+  for (int i = 0; i < 4; ++i)
+  {
+    // < 0: the vehicle's own time constant.
+    time_constants[i] = faults.time_constant[i] >= 0.0 ? faults.time_constant[i] : params_.motor_time_constant;
+    faulted_.efficiency[i] = faults.efficiency[i];
+    faulted_.stuck[i] = faults.stuck[i];
+    faulted_.command_gain[i] = faults.off[i] && !faults.stuck[i] ? 0.0 : 1.0;
+    if (faults.stuck[i])
+    {
+      // Set at once: state() shows it, and the next step starts from it.
+      faulted_.stuck_speed[i] = std::clamp(faults.stuck_speed[i], 0.0, params_.max_rotor_speed);
+      state_.rotor_speeds[i] = faulted_.stuck_speed[i];
+      faulted_.any_stuck = true;
+    }
+  }
+  faulted_.motors = PerRotorMotorModel(time_constants, options_.time_step);
+  for (int i = 0; i < 4; ++i)
+    faulted_.constant_speeds = faulted_.constant_speeds && (faulted_.stuck[i] || !faulted_.motors.lagging(i));
 }
 
 void Simulator::step()
