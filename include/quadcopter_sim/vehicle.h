@@ -197,6 +197,9 @@ struct VehicleSample
   /// false when the noise is switched off (Vehicle::setNoiseEnabled()): the samples
   /// are the truth and their covariances zero.
   bool noisy = true;
+  /// Bit i set: rotor i+1 has an active fault of any type (activeFaults()), for the
+  /// markers, which draw that rotor in the fault colour.
+  std::uint8_t faulty_rotors = 0;
 };
 
 /// One vehicle. Movable, so std::vector<Vehicle> works; a copy clones the random

@@ -628,6 +628,10 @@ void Vehicle::sample(const DueOutputs& due, VehicleSample* out)
   out->step = stepCount();
   out->time = time();
   out->state = s;
+  out->faulty_rotors = 0;  // the rotors with an active fault, for the markers (bit i: rotor i+1)
+  for (const ActiveFault& a : active_faults_)
+    if (isRotor(a.fault.target))
+      out->faulty_rotors = static_cast<std::uint8_t>(out->faulty_rotors | (1u << rotorIndex(a.fault.target)));
   if (paused_)
   {
     // Held: no sample, so the noise models go on after the pause where they stopped.

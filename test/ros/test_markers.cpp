@@ -1,12 +1,16 @@
-// The airframe markers for rviz: placement, colours by spin direction, thrust arrows.
+// The airframe markers for rviz: placement, colours by spin direction (a faulty rotor
+// in the fault colour), thrust arrows.
 #include <cmath>
+#include <cstdint>
 #include <set>
 
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
 
+#include "quadcopter_sim/faults.h"
 #include "quadcopter_sim/ros/sinks/markers.h"
 #include "quadcopter_sim/rotation.h"
+#include "quadcopter_sim/vehicle.h"
 
 namespace quadcopter_sim
 {
@@ -142,6 +146,88 @@ TEST(AirframeMarkers, ThrustArrowsPointAlongBodyZWithLengthProportionalToThrust)
   // A rotor at rest draws no arrow.
   EXPECT_LT(length[3], 1e-5);
   EXPECT_EQ(array.markers[kFirstThrustMarker + 3].color.a, 0.0f);
+}
+
+Eigen::Vector3f rgbOf(const Marker& m)
+{
+  return Eigen::Vector3f(m.color.r, m.color.g, m.color.b);
+}
+
+Eigen::Vector3f rgbOf(const float* c)
+{
+  return Eigen::Vector3f(c[0], c[1], c[2]);
+}
+
+TEST(AirframeMarkers, FaultyRotorsAreDrawnInTheFaultColourAndNothingElseChanges)
+{
+  const Parameters p;
+  const State s = someState();
+  const auto healthy = airframeMarkers(s, p, "world", ros::Time(1, 0), "quad1");
+  // The fault colour is none of the spin colours.
+  EXPECT_GT((rgbOf(kFaultyRotorColour) - rgbOf(kCounterClockwiseColour)).norm(), 0.5f);
+  EXPECT_GT((rgbOf(kFaultyRotorColour) - rgbOf(kClockwiseColour)).norm(), 0.5f);
+  // Every combination of faulty rotors (bit i: rotor i+1).
+  for (unsigned mask = 0; mask < 16; ++mask)
+  {
+    const auto array = airframeMarkers(s, p, "world", ros::Time(1, 0), "quad1", static_cast<std::uint8_t>(mask));
+    ASSERT_EQ(array.markers.size(), healthy.markers.size());
+    for (int i = 0; i < 4; ++i)
+    {
+      const Marker& disc = array.markers[kFirstRotorMarker + i];
+      const float* spin = (i % 2 == 0) ? kCounterClockwiseColour : kClockwiseColour;
+      EXPECT_EQ(rgbOf(disc), rgbOf((mask >> i) & 1u ? kFaultyRotorColour : spin))
+          << "mask " << mask << " rotor " << i + 1;
+      EXPECT_EQ(disc.color.a, healthy.markers[kFirstRotorMarker + i].color.a);
+    }
+    // Only the discs' colours differ from the healthy airframe.
+    for (std::size_t j = 0; j < array.markers.size(); ++j)
+    {
+      Marker m = array.markers[j];
+      if (m.id >= kFirstRotorMarker && m.id < kFirstRotorMarker + 4)
+        m.color = healthy.markers[j].color;
+      EXPECT_EQ(m, healthy.markers[j]) << "mask " << mask << " marker " << j;
+    }
+  }
+}
+
+TEST(AirframeMarkers, TheVehicleSampleNamesTheRotorsWithAnActiveFault)
+{
+  VehicleConfig c;
+  c.initial_state.position.z() = 5.0;
+  c.initial_state.rotor_speeds.setConstant(c.params.hoverRotorSpeed());
+  Vehicle vehicle(c);
+  VehicleSample sample;
+  DueOutputs due;
+  due.markers = true;
+  const auto step = [&]()
+  {
+    vehicle.step();
+    vehicle.sample(due, &sample);
+  };
+  step();
+  EXPECT_EQ(sample.faulty_rotors, 0u);
+  const auto inject = [&](const char* target, const char* type, const std::vector<double>& value)
+  {
+    Fault f;
+    ASSERT_TRUE(makeFault(target, type, value, 0.0, vehicle.faultLimits(), &f).applied());
+    ASSERT_TRUE(vehicle.injectFault(f).applied());
+  };
+  inject("rotor/3", "efficiency", { 0.7 });
+  inject("imu", "off", {});  // a sensor fault draws no rotor
+  step();
+  EXPECT_EQ(sample.faulty_rotors, 1u << 2);
+  inject("rotor/1", "off", {});
+  step();
+  EXPECT_EQ(sample.faulty_rotors, (1u << 0) | (1u << 2));
+  const auto array =
+      airframeMarkers(sample.state, c.params, "world", ros::Time(1, 0), "airframe", sample.faulty_rotors);
+  EXPECT_EQ(rgbOf(array.markers[kFirstRotorMarker + 0]), rgbOf(kFaultyRotorColour));
+  EXPECT_EQ(rgbOf(array.markers[kFirstRotorMarker + 1]), rgbOf(kClockwiseColour));
+  EXPECT_EQ(rgbOf(array.markers[kFirstRotorMarker + 2]), rgbOf(kFaultyRotorColour));
+  EXPECT_EQ(rgbOf(array.markers[kFirstRotorMarker + 3]), rgbOf(kClockwiseColour));
+  vehicle.clearFaults();
+  step();
+  EXPECT_EQ(sample.faulty_rotors, 0u);
 }
 
 }  // namespace

@@ -377,7 +377,7 @@ void BagSink::write(const StepOutput& out)
     if (v.due.markers && record.markers)
     {
       visualization_msgs::MarkerArray airframe =
-          airframeMarkers(v.sample.state, d.params, d.world_frame, out.stamp, d.marker_ns);
+          airframeMarkers(v.sample.state, d.params, d.world_frame, out.stamp, d.marker_ns, v.sample.faulty_rotors);
       if (!slot.markers)
         slot.markers_message.markers.clear();
       slot.markers = true;

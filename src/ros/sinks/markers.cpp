@@ -62,7 +62,8 @@ Eigen::Vector3d rotorPosition(int index, double arm_length)
 }
 
 visualization_msgs::MarkerArray airframeMarkers(const State& state, const Parameters& params, const std::string& frame,
-                                                const ros::Time& stamp, const std::string& ns)
+                                                const ros::Time& stamp, const std::string& ns,
+                                                std::uint8_t faulty_rotors)
 {
   using visualization_msgs::Marker;
   const double l = params.arm_length;
@@ -92,7 +93,10 @@ visualization_msgs::MarkerArray airframeMarkers(const State& state, const Parame
     Marker disc = marker(kFirstRotorMarker + i, Marker::CYLINDER, frame, stamp, ns, at, q);
     disc.scale.x = disc.scale.y = 0.8 * l;
     disc.scale.z = 0.05 * l;
-    const float* c = (i % 2 == 0) ? kCounterClockwiseColour : kClockwiseColour;  // rotors 1, 3 vs 2, 4
+    const bool faulty = (faulty_rotors >> i) & 1u;
+    const float* c = faulty         ? kFaultyRotorColour
+                     : (i % 2 == 0) ? kCounterClockwiseColour
+                                    : kClockwiseColour;  // rotors 1, 3 vs 2, 4
     disc.color = colour(c[0], c[1], c[2], 0.8f);
     array.markers.push_back(disc);
   }

@@ -170,7 +170,8 @@ void RosPublisherSink::publish(const StepOutput& out)
     }
     if (v.due.markers && markers_)
     {
-      visualization_msgs::MarkerArray airframe = airframeMarkers(v.sample.state, d.params, d.world_frame, out.stamp, d.marker_ns);
+      visualization_msgs::MarkerArray airframe =
+          airframeMarkers(v.sample.state, d.params, d.world_frame, out.stamp, d.marker_ns, v.sample.faulty_rotors);
       if (!markers)
         markers = boost::make_shared<visualization_msgs::MarkerArray>(std::move(airframe));
       else
