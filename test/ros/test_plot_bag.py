@@ -25,7 +25,7 @@ PACKAGE = "quadcopter_sim"
 RECORD_SECONDS = 6  # [s]
 STARTUP_TIMEOUT = 30.0  # [s] of wall time
 PLOT_TIMEOUT = 120.0  # [s] of wall time for the recording and for plot_bag each
-FIGURES = ("position.png", "attitude.png", "body_rates.png", "rotor_speeds.png", "imu.png")
+FIGURES = ("position.png", "position_error.png", "attitude.png", "body_rates.png", "rotor_speeds.png", "imu.png")
 SENSOR_FIGURES = ("gnss.png", "baro.png", "mag.png", "range.png")
 SENSOR_TOPICS = ("gnss/fix", "gnss/vel", "baro/pressure", "mag", "range")
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -78,6 +78,31 @@ class ClosedForms:
         state = dict(position=np.array([[0.0, 0.0, 2.0]]), R=R)
         d = load_plot_bag().range_truth(state, np.zeros(3), down, 0.0)
         self.assertAlmostEqual(d[0], 2.0 / math.cos(roll), places=12)
+
+    def test_fault_changes_and_their_lines(self):
+        pb = load_plot_bag()
+        rotor = ("rotor/1", "efficiency", (0.7,))
+        gnss = ("gnss", "bias", (1.0, 0.0, 0.0))
+        # The latched empty set at the start, a fault, a republication of the same set,
+        # a second fault, then both cleared.
+        changes = pb.fault_changes([(0.0, []), (5.0, [rotor]), (6.0, [rotor]), (7.5, [rotor, gnss]), (9.0, [])])
+        self.assertEqual(changes, [(5.0, "rotor/1 efficiency 0.7"), (7.5, "gnss bias [1, 0, 0]"),
+                                   (9.0, "ended: rotor/1 efficiency 0.7; ended: gnss bias [1, 0, 0]")])
+        fig, axes = pb.figure("faults", 2)
+        pb.mark_faults(fig, (changes, 1.0))
+        for ax in axes:  # a vertical line at each change, in time from t0
+            vertical = [line.get_xdata()[0] for line in ax.get_lines()]
+            self.assertEqual(vertical, [4.0, 6.5, 8.0])
+        self.assertEqual([text.get_text().strip() for text in axes[0].texts], [label for _, label in changes])
+        self.assertEqual(len(axes[1].texts), 0)  # labels on the top axis only
+        pb.mark_faults(fig, ([], 0.0))  # no faults: nothing drawn
+        self.assertEqual(len(axes[0].get_lines()), 3)
+
+    def test_setpoint_in_force(self):
+        setpoint = dict(t=np.array([1.0, 2.0]), position=np.array([[0.0, 0.0, 1.0], [2.0, 0.0, 1.0]]))
+        at = load_plot_bag().setpoint_at(setpoint, np.array([0.5, 1.0, 1.5, 2.0, 3.0]))
+        self.assertTrue(np.all(np.isnan(at[0])))
+        np.testing.assert_array_equal(at[1:], [[0.0, 0.0, 1.0], [0.0, 0.0, 1.0], [2.0, 0.0, 1.0], [2.0, 0.0, 1.0]])
 
 
 class PlotBag(ClosedForms, unittest.TestCase):
