@@ -11,6 +11,22 @@ deadline on the whole mission. Ends by itself and prints one line saying how the
 mission went; the same line goes to `~summary_file` when that is set, and the
 parameters `~result` ("success" or "failure") and `~final_error` [m] (-1 on failure) are set.
 
+With `~fault` (scripts/demo --fault, launch/demo_fault.launch) a fault is injected
+through the simulator's `inject_fault` service (docs/faults.md) at the start of the
+forward leg, the instant the forward setpoint is first sent: the mission's timeline
+depends on when the vehicle arrives, so the instant is known only while flying (a
+schedule entry would need it in advance). From then on the arrival tolerances are
+`~fault_position_tolerance` and `~fault_yaw_tolerance`, and every odometry message is
+measured: the position error off the path (on the way to a setpoint, the distance to
+the straight segment from the previous setpoint to it; once arrived, the distance to
+the setpoint; while landing, to the segment down to the landing setpoint), the tilt
+(the angle between body z and world z) and the heading error (on the way, the
+distance to the arc from the previous yaw setpoint to the new one; once arrived, to
+the setpoint). The result line ends with the fault, its instant and the largest of
+each; the parameter `~fault_time` is the simulated time [s] of the injection (the
+latest odometry stamp when the service answered; the fault acts from the simulator's
+next step).
+
 Private parameters (all optional):
   ~takeoff_height  1.0   [m]    climb above the start position
   ~forward         2.0   [m]    distance to fly along the initial heading
@@ -26,6 +42,11 @@ Private parameters (all optional):
   ~phase_timeout   20.0  [s]    simulated time allowed to arrive in each phase
   ~wall_deadline   180.0 [s]    wall-clock limit of the whole mission
   ~summary_file    ""           file that receives the result line
+  ~fault           ""           "TARGET TYPE [VALUE ...]", e.g. "rotor/1 efficiency 0.7": injected at
+                               the start of the forward leg; "" = none
+  ~fault_service   "sim/inject_fault"  the simulator's service (quadcopter_sim/InjectFault)
+  ~fault_position_tolerance  ~position_tolerance  [m]   arrival after the fault
+  ~fault_yaw_tolerance       ~yaw_tolerance       [rad] arrival after the fault
 """
 import math
 import sys
@@ -47,20 +68,76 @@ def wrap(angle):
     return math.atan2(math.sin(angle), math.cos(angle))
 
 
+def tilt_of(q):
+    """The angle between body z and world z [rad]: acos(R33), R33 = 1 - 2 (qx^2 + qy^2)."""
+    return math.acos(max(-1.0, min(1.0, 1.0 - 2.0 * (q.x * q.x + q.y * q.y))))
+
+
+def segment_distance(p, a, b):
+    """Distance [m] of the point p to the segment from a to b (3-tuples)."""
+    ab = [b[i] - a[i] for i in range(3)]
+    length2 = sum(v * v for v in ab)
+    t = 0.0 if length2 == 0.0 else max(0.0, min(1.0, sum((p[i] - a[i]) * ab[i] for i in range(3)) / length2))
+    return math.sqrt(sum((p[i] - a[i] - t * ab[i]) ** 2 for i in range(3)))
+
+
+def arc_distance(yaw, a, b):
+    """Angle [rad] of the heading yaw to the shorter arc from heading a to heading b."""
+    span, offset = wrap(b - a), wrap(yaw - a)
+    if (span >= 0.0 and 0.0 <= offset <= span) or (span < 0.0 and span <= offset <= 0.0):
+        return 0.0
+    return min(abs(offset), abs(wrap(yaw - b)))
+
+
+class AfterFault:
+    """The largest errors after the fault, updated with every odometry message (see the
+    module's docstring): position off the path [m], tilt [rad], heading error [rad].
+    The phase (the previous and the current setpoint, arrived or not, landing) is set
+    by Mission.fly()."""
+
+    def __init__(self, previous, setpoint):
+        self.phase = (previous, setpoint, False, False)
+        self.position = 0.0
+        self.tilt = 0.0
+        self.heading = 0.0
+        self.count = 0
+
+    def update(self, odom):
+        previous, setpoint, arrived, landing = self.phase
+        p = odom.pose.pose.position
+        q = odom.pose.pose.orientation
+        position = (p.x, p.y, p.z)
+        yaw = yaw_of(q)
+        if arrived and not landing:
+            off_path = segment_distance(position, setpoint[:3], setpoint[:3])
+            heading = abs(wrap(yaw - setpoint[3]))
+        else:
+            off_path = segment_distance(position, previous[:3], setpoint[:3])
+            heading = arc_distance(yaw, previous[3], setpoint[3])
+        self.position = max(self.position, off_path)
+        self.tilt = max(self.tilt, tilt_of(q))
+        self.heading = max(self.heading, heading)
+        self.count += 1
+
+
 class Vehicle:
     """The latest odometry, in world coordinates: position, speed, yaw, stamp; and the
-    latest rotor-speed command of the controller."""
+    latest rotor-speed command of the controller. `watch` (None or a callable) sees
+    every odometry message."""
 
     def __init__(self):
         self.lock = threading.Lock()
         self.odom = None
         self.command = None
+        self.watch = None
         rospy.Subscriber("odom", Odometry, self.on_odom, queue_size=10)
         rospy.Subscriber("command/rotor_speeds", RotorSpeeds, self.on_command, queue_size=10)
 
     def on_odom(self, message):
         with self.lock:
             self.odom = message
+            if self.watch is not None:
+                self.watch(message)
 
     def on_command(self, message):
         with self.lock:
@@ -92,6 +169,15 @@ class Mission:
         self.yaw_tolerance = rospy.get_param("~yaw_tolerance", 0.035)
         self.phase_timeout = rospy.get_param("~phase_timeout", 20.0)
         self.wall_deadline = time.monotonic() + rospy.get_param("~wall_deadline", 180.0)
+        self.fault = rospy.get_param("~fault", "")
+        self.fault_service = rospy.get_param("~fault_service", "sim/inject_fault")
+        self.fault_position_tolerance = rospy.get_param("~fault_position_tolerance", self.position_tolerance)
+        self.fault_yaw_tolerance = rospy.get_param("~fault_yaw_tolerance", self.yaw_tolerance)
+        self.fault_request = None  # (target, type, values) of ~fault
+        self.inject = None  # the service proxy
+        self.fault_time = None  # rospy.Time of the injection
+        self.after_fault = None  # AfterFault, from the injection on
+        self.start_time = None  # rospy.Time of the first odometry message
         self.publisher = rospy.Publisher("setpoint", PoseStamped, queue_size=10)
         self.vehicle = Vehicle()
         self.frame = ""
@@ -125,11 +211,56 @@ class Mission:
         speed = math.sqrt(v.x * v.x + v.y * v.y + v.z * v.z)
         return distance, speed, abs(wrap(yaw_of(odom.pose.pose.orientation) - setpoint[3]))
 
-    def fly(self, name, setpoint, arrived, hold, track_hold_error=False):
+    def prepare_fault(self):
+        """Parses ~fault and connects to the simulator's fault service before the flight
+        (so that the injection itself does not wait). Raises MissionFailed."""
+        words = self.fault.split()
+        try:
+            values = [float(v) for v in words[2:]]
+        except ValueError:
+            values = None
+        if len(words) < 2 or values is None:
+            raise MissionFailed("~fault must be \"TARGET TYPE [VALUE ...]\", e.g. \"rotor/1 efficiency 0.7\" "
+                                "(got %r)" % self.fault)
+        self.fault_request = (words[0], words[1], values)
+        try:
+            from quadcopter_sim.srv import InjectFault  # only a fault demo needs the service's type
+        except ImportError as error:
+            raise MissionFailed("no fault service type (quadcopter_sim/InjectFault): %s" % error)
+
+        name = rospy.resolve_name(self.fault_service)
+        try:
+            rospy.wait_for_service(name, timeout=max(1.0, self.wall_deadline - time.monotonic()))
+        except rospy.ROSException:
+            raise MissionFailed("no fault service %s" % name)
+        self.inject = rospy.ServiceProxy(name, InjectFault)
+
+    def inject_fault(self, previous, setpoint):
+        """Injects ~fault now (until cleared) and starts measuring the errors after it."""
+        target, kind, values = self.fault_request
+        try:
+            answer = self.inject(target, kind, values, 0.0)
+        except rospy.ServiceException as error:
+            raise MissionFailed("the fault service failed: %s" % error)
+        if not answer.accepted:
+            raise MissionFailed("the fault \"%s\" was rejected: %s" % (self.fault, answer.message))
+        self.fault_time = self.vehicle.latest().header.stamp
+        self.after_fault = AfterFault(previous, setpoint)
+        self.vehicle.watch = self.after_fault.update
+        self.position_tolerance = self.fault_position_tolerance
+        self.yaw_tolerance = self.fault_yaw_tolerance
+        rospy.loginfo("mission: fault %s injected at t = %.3f s (%s)", self.fault, self.fault_time.to_sec(),
+                      answer.message)
+
+    def fly(self, name, setpoint, arrived, hold, track_hold_error=False, previous=None, landing=False):
         """Publishes `setpoint` until `arrived(odom)` has held, then for `hold` more
-        seconds of simulated time. Raises MissionFailed on a timeout."""
+        seconds of simulated time. Raises MissionFailed on a timeout. `previous` is the
+        setpoint before (for the errors after a fault); `landing`: the setpoint is below
+        the ground."""
         rospy.loginfo("mission: %s -> (%.2f, %.2f, %.2f) m, yaw %.1f deg", name, setpoint[0], setpoint[1],
                       setpoint[2], math.degrees(setpoint[3]))
+        if self.after_fault is not None:
+            self.after_fault.phase = (previous, setpoint, False, landing)
         start = self.vehicle.latest().header.stamp
         arrived_at = None
         while not rospy.is_shutdown():
@@ -139,6 +270,8 @@ class Mission:
             if arrived_at is None:
                 if arrived(odom):
                     arrived_at = now
+                    if self.after_fault is not None:
+                        self.after_fault.phase = (previous, setpoint, True, landing)
                     rospy.loginfo("mission: %s: arrived after %.2f s", name, (now - start).to_sec())
                 elif (now - start).to_sec() > self.phase_timeout:
                     distance, speed, yaw_error = self.errors(odom, setpoint)
@@ -181,7 +314,7 @@ class Mission:
         xf = x0 + self.forward * math.cos(yaw0)
         yf = y0 + self.forward * math.sin(yaw0)
         yaw1 = wrap(yaw0 + self.turn)
-        start_time = first.header.stamp
+        start_time = self.start_time = first.header.stamp
 
         def at(setpoint):
             def check(odom):
@@ -191,12 +324,17 @@ class Mission:
 
             return check
 
+        if self.fault:
+            self.prepare_fault()
+        start = (x0, y0, z0, yaw0)
         takeoff = (x0, y0, height, yaw0)
-        self.fly("take off to %.1f m" % self.takeoff_height, takeoff, at(takeoff), self.hold, True)
+        self.fly("take off to %.1f m" % self.takeoff_height, takeoff, at(takeoff), self.hold, True, start)
         ahead = (xf, yf, height, yaw0)
-        self.fly("move %.1f m forward" % self.forward, ahead, at(ahead), self.hold, True)
+        if self.fault:
+            self.inject_fault(takeoff, ahead)  # the start of the cruise
+        self.fly("move %.1f m forward" % self.forward, ahead, at(ahead), self.hold, True, takeoff)
         turned = (xf, yf, height, yaw1)
-        self.fly("turn %.0f deg" % math.degrees(self.turn), turned, at(turned), self.hold, True)
+        self.fly("turn %.0f deg" % math.degrees(self.turn), turned, at(turned), self.hold, True, ahead)
         # Land: aim below the ground so the vehicle settles on it (the simulator's ground
         # holds it once the thrust is below the weight).
         landing = (xf, yf, z0 - self.land_below, yaw1)
@@ -206,7 +344,7 @@ class Mission:
             return (odom.pose.pose.position.z - z0 < 0.005 and
                     math.sqrt(v.x * v.x + v.y * v.y + v.z * v.z) < 0.01)
 
-        final = self.fly("land", landing, landed, 1.0)
+        final = self.fly("land", landing, landed, 1.0, previous=turned, landing=True)
         self.wait_disarmed(final.header.stamp)
         p = final.pose.pose.position
         final_error = math.sqrt((p.x - xf) ** 2 + (p.y - yf) ** 2 + (p.z - z0) ** 2)
@@ -218,7 +356,19 @@ class Mission:
                 "rotors stopped" %
                 (duration, 1e3 * self.worst_hold_error, travelled, math.degrees(yaw_of(final.pose.pose.orientation)),
                  1e3 * final_error, abs(math.degrees(heading_error))))
-        return line, final_error
+        return line + self.fault_summary(start_time), final_error
+
+    def fault_summary(self, start_time):
+        """"; fault ... at t = ... s ...: afterwards the largest ..." or "" without a fault."""
+        if self.after_fault is None:
+            return ""
+        a = self.after_fault
+        return ("; fault %s injected %.2f s into the mission (the start of the forward leg); afterwards the largest "
+                "position error off the path %.1f mm, tilt %.1f deg, heading error %.1f deg (%d odometry messages; "
+                "arrival within %.0f mm and %.1f deg)" %
+                (self.fault, (self.fault_time - start_time).to_sec(), 1e3 * a.position, math.degrees(a.tilt),
+                 math.degrees(a.heading), a.count, 1e3 * self.fault_position_tolerance,
+                 math.degrees(self.fault_yaw_tolerance)))
 
 
 def main():
@@ -230,6 +380,10 @@ def main():
         ok = True
     except MissionFailed as failure:
         line, final_error, ok = "mission: FAILED: %s" % failure, -1.0, False
+        if mission.after_fault is not None:
+            line += mission.fault_summary(mission.start_time)
+    if mission.fault_time is not None:
+        rospy.set_param("~fault_time", mission.fault_time.to_sec())
     print(line, flush=True)
     # The file before ~result, so that who sees ~result finds it written.
     if summary_file:
