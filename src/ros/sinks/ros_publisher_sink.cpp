@@ -14,6 +14,7 @@
 #include <tf2_msgs/TFMessage.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include "quadcopter_sim/FaultState.h"
 #include "quadcopter_sim/RotorSpeeds.h"
 #include "quadcopter_sim/ros/interface/conversions.h"
 #include "quadcopter_sim/ros/sinks/markers.h"
@@ -49,6 +50,7 @@ RosPublisherSink::RosPublisherSink(const std::vector<ros::NodeHandle>& vehicle_h
       p.mag = DirectPublisher(nh.advertise<sensor_msgs::MagneticField>("mag", queue, true));
     if (d && d->range)
       p.range = DirectPublisher(nh.advertise<sensor_msgs::Range>("range", queue, true));
+    p.faults = nh.advertise<FaultState>("faults", 10, true);
     publishers_.push_back(std::move(p));
   }
   ros::NodeHandle nh(shared);
@@ -130,16 +132,23 @@ void RosPublisherSink::publish(const StepOutput& out)
       mark();
       p.odom.publish(boost::make_shared<nav_msgs::Odometry>(toOdometry(v.sample.state, out.stamp, d.world_frame, d.base_frame)));
     }
-    if (v.due.imu)
+    // has_imu / has_odometry_sensor false: a fault held the sample back (off,
+    // intermittent, delay); a delayed sample keeps the stamp of its measurement.
+    if (v.due.imu && v.sample.has_imu)
     {
       mark();
-      p.imu.publish(boost::make_shared<sensor_msgs::Imu>(toImu(v.sample.imu, *v.imu_model, out.stamp, d.imu_frame)));
+      const ros::Time stamp =
+          v.sample.imu_step == v.sample.step ? out.stamp : stampAt(out.origin, v.sample.imu_time);
+      p.imu.publish(boost::make_shared<sensor_msgs::Imu>(toImu(v.sample.imu, *v.imu_model, stamp, d.imu_frame)));
     }
-    if (v.due.odometry_sensor && p.odometry_sensor)
+    if (v.due.odometry_sensor && v.sample.has_odometry_sensor && p.odometry_sensor)
     {
       mark();
+      const ros::Time stamp = v.sample.odometry_sensor_step == v.sample.step ?
+                                  out.stamp :
+                                  stampAt(out.origin, v.sample.odometry_sensor_time);
       p.odometry_sensor.publish(boost::make_shared<nav_msgs::Odometry>(
-          toOdometry(v.sample.odometry_sensor, *v.odometry_model, out.stamp, d.world_frame, d.odometry_sensor_frame)));
+          toOdometry(v.sample.odometry_sensor, *v.odometry_model, stamp, d.world_frame, d.odometry_sensor_frame)));
     }
     const SensorSamples& sensors = v.sample.sensors;
     if (v.due.gnss && sensors.gnss.has && p.gnss_fix)
@@ -187,6 +196,8 @@ void RosPublisherSink::publish(const StepOutput& out)
       }
       tf->transforms.push_back(toTransform(v.sample.state, out.stamp, d.world_frame, d.base_frame));
     }
+    if (v.faults_changed)
+      p.faults.publish(boost::make_shared<FaultState>(toFaultState(v.faults, out.stamp, d.base_frame)));
     if (marked + 8 > kMarks)
       flushMarks();
   }
