@@ -396,7 +396,7 @@ if(CATKIN_ENABLE_TESTING)
   # needs an otherwise idle machine, which the parallel test run is not.
   # The reference controller, the demo mission, plot_bag and several vehicles
   # (Python tests; each has a time limit and wall-clock deadlines on every wait).
-  foreach(scenario controller_takeoff controller_bad_parameters demo_mission plot_bag multi_vehicle)
+  foreach(scenario controller_takeoff controller_bad_parameters demo_mission demo_fault_mission plot_bag multi_vehicle)
     add_rostest(test/ros/${scenario}.test DEPENDENCIES ${PROJECT_NAME}_node ${PROJECT_NAME}_controller)
   endforeach()
   # Each command level of the controller, and arming (test/ros/test_levels.py).
