@@ -125,7 +125,7 @@ int faultValueCount(FaultTarget target, FaultType type);
 /// The one rule for a fault: empty when it can act, otherwise the reason, naming the
 /// offending value and the bound ("efficiency of rotor/2 must be in [0, 1] (got 1.5)",
 /// "gnss is not enabled (gnss/enabled false)", "delay of imu must be a whole number of
-/// its 5 ms period (got 0.0123 s)", "duration must be finite and >= 0 (got -1)").
+/// its 0.005 s period and of the physics step (got 0.0123 s)", "duration must be finite and >= 0 (got -1)").
 std::string faultProblem(const Fault& fault, const FaultLimits& limits);
 
 /// Builds a fault from its names and values (the service's request, a schedule

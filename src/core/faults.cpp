@@ -111,7 +111,7 @@ std::string faultProblem(const Fault& fault, const FaultLimits& limits)
   if (fault.duration > limits.max_duration)
     return "duration must be <= " + number(limits.max_duration) + " s (got " + number(fault.duration) + ")";
   if (!isRotor(fault.target) && !(limits.stream_rate[sensorIndex(fault.target)] > 0.0))
-    return target + " is not enabled, so it cannot fail";
+    return target + " is not enabled (" + target + "/enabled false)";
   const double v = fault.value_count > 0 ? fault.value[0] : 0.0;
   const std::string of = type + " of " + target;
   switch (fault.type)

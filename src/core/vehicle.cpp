@@ -853,7 +853,13 @@ InputResult Vehicle::setVelocity(const Eigen::Vector3d& velocity)
 
 InputResult Vehicle::reset()
 {
-  // Simulated time keeps running (see the header).
+  // Simulated time keeps running (see the header). The faults end first, so that a
+  // stuck rotor does not keep its speed against the initial state.
+  if (!active_faults_.empty())
+  {
+    active_faults_.clear();
+    faultsChanged();
+  }
   simulator_.setState(config_.initial_state);
   simulator_.setCommand(config_.initial_state.rotor_speeds);
   last_command_time_ = simulator_.time();
@@ -867,11 +873,6 @@ InputResult Vehicle::reset()
   wrench_ = ExternalWrench();
   disturbance_dirty_ = true;
   updateDisturbance();
-  if (!active_faults_.empty())
-  {
-    active_faults_.clear();
-    faultsChanged();
-  }
   ++counters_.resets;
   return result(InputStatus::kAccepted);
 }

@@ -154,6 +154,17 @@ TEST(VehicleFaults, ReplaceClearAndReset)
   EXPECT_TRUE(v.activeFaults().empty());
 }
 
+TEST(VehicleFaults, ResetEndsAStuckRotorBeforeRestoringTheInitialState)
+{
+  Vehicle v(hovering());
+  v.injectFault(make("rotor/2", "stuck", { 100.0 }));
+  v.step();
+  ASSERT_EQ(v.state().rotor_speeds[1], 100.0);
+  v.reset();
+  EXPECT_TRUE(v.activeFaults().empty());
+  EXPECT_EQ(v.state().rotor_speeds[1], hovering().initial_state.rotor_speeds[1]);
+}
+
 TEST(VehicleFaults, ScheduleStartsAtTheStepOfAt)
 {
   VehicleConfig c = hovering();

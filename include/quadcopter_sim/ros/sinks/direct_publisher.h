@@ -42,9 +42,11 @@
 //
 // A sink that builds a message only for someone asks wanted() first (or calls
 // publishLazily()): on a topic that is neither latched nor listened to, publish() would
-// only advance the sequence number, which skip() does without the message (in a swarm
-// of thousands, building the messages nobody subscribed to was most of the publisher
-// thread's time; docs/benchmarks.md, "Figures of 2026-12-24").
+// only advance the sequence number, which skip() does without the message (the swarm's
+// /tf of every vehicle, 100 times a second, when nobody listens). A latched topic's
+// message is always built: a late subscriber is owed the last one (docs/benchmarks.md,
+// "Figures of 2026-12-24": the per-vehicle topics are latched, so this does not lower
+// the swarm's cost of them).
 //
 // What it does not do: TopicManager::publish holds the topic table's lock during the
 // publish, serialising every publish in the process; a DirectPublisher relies on the
@@ -95,8 +97,7 @@ class DirectPublisher
   /// False when a message would go nowhere: the publication was found, is neither
   /// latched nor dropped, roscpp is not shutting down, and nobody subscribes. publish()
   /// then only advances the publication's sequence number, which skip() does without a
-  /// message: so a sink builds a message only when wanted() (a swarm of thousands
-  /// whose sensor topics nobody reads builds none of them; docs/benchmarks.md). A
+  /// message: so a sink builds a message only when wanted(). A
   /// subscriber that connects between wanted() and skip() misses that one message,
   /// as it would have missed it by connecting just after a publish.
   bool wanted() const
