@@ -15,6 +15,7 @@ import signal
 import subprocess
 import sys
 import tempfile
+import time
 import unittest
 
 import numpy as np
@@ -30,6 +31,7 @@ NS = "/quadcopter"
 MISSION_TIMEOUT = 150.0  # [s] of wall time; the mission takes about 25 s
 STARTUP_TIMEOUT = 30.0  # [s] of wall time
 PLOT_TIMEOUT = 120.0  # [s] of wall time
+BAG_CLOSE_TIMEOUT = 60.0  # [s] of wall time for rosbag record to close the bag after SIGINT
 EFFICIENCY = 0.7  # demo_fault.launch's fault: rotor/1 efficiency 0.7
 STEADY_WINDOW = 1.0  # [s] of simulated time: the end of the hold after the turn
 STEADY_TOLERANCE = 0.01  # relative, of the rotor speeds in that window
@@ -73,6 +75,11 @@ class FaultMission(unittest.TestCase):
                 recorder.wait(timeout=30)
             except subprocess.TimeoutExpired:
                 recorder.kill()
+        # The `rosbag` wrapper forwards SIGINT to its `record` and may end before it: the
+        # bag is complete once `record` has renamed fault_mission.bag.active.
+        deadline = time.monotonic() + BAG_CLOSE_TIMEOUT
+        while time.monotonic() < deadline and not (os.path.isfile(bag) and not os.path.exists(bag + ".active")):
+            time.sleep(0.1)
         self.assertTrue(os.path.isfile(bag), "rosbag wrote no bag")
 
         pb = load_plot_bag()
