@@ -20,13 +20,12 @@ struct RotorWrench
   double net_spin = 0.0;                             ///< omega_Gamma = w1 - w2 + w3 - w4 of eq. (11) [rad/s]
 };
 
-/// eqs. (6)-(8): forces f_i = k w_i^2, torques with the spin signs of the conventions.
-/// `rotor_speeds` w_i [rad/s]; `rotor_accelerations` dw_i/dt [rad/s^2] (zero for
-/// ideal motors), which enter the yaw torque through I_M dw/dt of eq. (6).
-inline RotorWrench rotorWrench(const Parameters& p, const Eigen::Vector4d& rotor_speeds,
-                               const Eigen::Vector4d& rotor_accelerations)
+/// eqs. (7)-(8) from the rotors' (weighted) squared speeds `w2` = eta_i w_i^2 (eta_i = 1
+/// without faults), the speeds themselves for omega_Gamma of eq. (11) and their
+/// accelerations for the I_M dw/dt of eq. (6): what both rotorWrench() overloads share.
+inline RotorWrench rotorWrenchOfSquares(const Parameters& p, const Eigen::Vector4d& w2,
+                                        const Eigen::Vector4d& rotor_speeds, const Eigen::Vector4d& rotor_accelerations)
 {
-  const Eigen::Vector4d w2 = rotor_speeds.cwiseProduct(rotor_speeds);
   RotorWrench out;
   out.thrust = p.thrust_coefficient * w2.sum();                                           // eq. (7)
   out.torque.x() = p.arm_length * p.thrust_coefficient * (w2[3] - w2[1]);                 // eq. (8), tau_phi
@@ -38,6 +37,15 @@ inline RotorWrench rotorWrench(const Parameters& p, const Eigen::Vector4d& rotor
   return out;
 }
 
+/// eqs. (6)-(8): forces f_i = k w_i^2, torques with the spin signs of the conventions.
+/// `rotor_speeds` w_i [rad/s]; `rotor_accelerations` dw_i/dt [rad/s^2] (zero for
+/// ideal motors), which enter the yaw torque through I_M dw/dt of eq. (6).
+inline RotorWrench rotorWrench(const Parameters& p, const Eigen::Vector4d& rotor_speeds,
+                               const Eigen::Vector4d& rotor_accelerations)
+{
+  return rotorWrenchOfSquares(p, rotor_speeds.cwiseProduct(rotor_speeds), rotor_speeds, rotor_accelerations);
+}
+
 /// eqs. (6)-(8) with a thrust and a drag coefficient per rotor, k_i = eta_i k and
 /// b_i = eta_i b (`efficiency` eta_i in [0, 1], a rotor's efficiency fault of faults.h):
 /// f_i = eta_i k w_i^2, T = k sum eta_i w_i^2, tau_Mi = eta_i b w_i^2 + I_M dw_i/dt. The
@@ -46,16 +54,8 @@ inline RotorWrench rotorWrench(const Parameters& p, const Eigen::Vector4d& rotor
 inline RotorWrench rotorWrench(const Parameters& p, const Eigen::Vector4d& rotor_speeds,
                                const Eigen::Vector4d& rotor_accelerations, const Eigen::Vector4d& efficiency)
 {
-  const Eigen::Vector4d w2 = efficiency.cwiseProduct(rotor_speeds.cwiseProduct(rotor_speeds));  // eta_i w_i^2
-  RotorWrench out;
-  out.thrust = p.thrust_coefficient * w2.sum();                                           // eq. (7)
-  out.torque.x() = p.arm_length * p.thrust_coefficient * (w2[3] - w2[1]);                 // eq. (8), tau_phi
-  out.torque.y() = p.arm_length * p.thrust_coefficient * (w2[2] - w2[0]);                 // eq. (8), tau_theta
-  out.torque.z() = p.torque_coefficient * (-w2[0] + w2[1] - w2[2] + w2[3]) +              // eq. (8) with signs,
-                   p.rotor_inertia * (-rotor_accelerations[0] + rotor_accelerations[1] -  // + I_M dw/dt
-                                      rotor_accelerations[2] + rotor_accelerations[3]);   // of eq. (6)
-  out.net_spin = rotor_speeds[0] - rotor_speeds[1] + rotor_speeds[2] - rotor_speeds[3];   // eq. (11)
-  return out;
+  return rotorWrenchOfSquares(p, efficiency.cwiseProduct(rotor_speeds.cwiseProduct(rotor_speeds)),  // eta_i w_i^2
+                              rotor_speeds, rotor_accelerations);
 }
 
 /// eq. (10) with the drag of eq. (21), the drag acting on the air-relative velocity
