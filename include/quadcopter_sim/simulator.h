@@ -130,13 +130,17 @@ class Simulator
   static constexpr double kEulerLagrangeMinCosPitch = 0.02;  // |theta| > ~88.85 deg
 
  private:
-  template <class Model>
+  /// One step of `model`; kFaulted: some rotor has a fault (integrateFaulted()).
+  template <class Model, bool kFaulted>
   void integrate(const Model& model);
   /// integrate()'s step while a rotor has a fault: writes next's kinematic part and
   /// rotor speeds.
   template <class Model>
   void integrateFaulted(const Model& model, const State& start, bool rest, State* next) const;
+  template <bool kFaulted>
   void stepEulerLagrange();
+  /// step() while a rotor has a fault (out of line).
+  void stepFaulted();
   /// With rotor faults: the speeds of the rotors after 0, half or a whole step (stage =
   /// 0, 1, 2) from `speed`, and their accelerations dw/dt, in *acceleration.
   Eigen::Vector4d faultedSpeeds(int stage, const Eigen::Vector4d& speed, Eigen::Vector4d* acceleration) const;
@@ -162,6 +166,19 @@ class Simulator
   std::uint64_t singular_steps_ = 0;
   RotorFaults rotor_faults_;
   bool rotor_faults_active_ = false;  ///< rotor_faults_.any()
+  /// What step() runs: the model (options_.model), or the faulted step while
+  /// rotor_faults_active_.
+  enum class Stepping : std::uint8_t
+  {
+    kNewtonEuler,
+    kEulerLagrange,
+    kFaulted
+  };
+  static Stepping nominalStepping(DynamicsModel model)
+  {
+    return model == DynamicsModel::kEulerLagrange ? Stepping::kEulerLagrange : Stepping::kNewtonEuler;
+  }
+  Stepping stepping_;
   /// rotor_faults_ made ready for the steps (setRotorFaults()); used only while
   /// rotor_faults_active_.
   struct FaultedRotors

@@ -45,6 +45,7 @@ Simulator::Simulator(const Parameters& params, const SimulatorOptions& options)
   , options_(options)
   , motor_(params.motor_time_constant, params.max_rotor_speed, options.time_step)
   , newton_euler_coefficients_(params_)
+  , stepping_(nominalStepping(options.model))
 {
   state_.position.z() = params_.ground_enabled ? params_.ground_height : 0.0;
 }
@@ -191,7 +192,7 @@ EIGEN_ALWAYS_INLINE void rk4Step(const NewtonEulerModel& model, const State& sta
 }
 }  // namespace
 
-template <class Model>
+template <class Model, bool kFaulted>
 void Simulator::integrate(const Model& model)
 {
   const double h = options_.time_step;
@@ -207,7 +208,7 @@ void Simulator::integrate(const Model& model)
   const State& start = rest ? held : state_;
   const Eigen::Vector4d& c = command_;
   State next = start;
-  if (rotor_faults_active_)
+  if constexpr (kFaulted)
   {
     // A rotor has a fault (setRotorFaults()): the faulted speeds and wrench.
     integrateFaulted(model, start, rest, &next);
@@ -248,7 +249,7 @@ void Simulator::integrate(const Model& model)
     const Eigen::Vector4d w0 = motor_.speedAt(0, start.rotor_speeds, c);
     model.unpack(x0 + h * model.derivative(x0, w0, motor_.acceleration(w0, c), rest), &next);
   }
-  if (!rotor_faults_active_)
+  if constexpr (!kFaulted)
     next.rotor_speeds = motor_.speedAt(2, start.rotor_speeds, c);
 
   if (params_.ground_enabled && next.position.z() < params_.ground_height)
@@ -272,7 +273,8 @@ void Simulator::integrate(const Model& model)
   state_ = next;
 }
 
-// Out of line, so that the nominal path of integrate() is compiled as it was.
+// Out of line: integrate<Model, true>() only, which step() reaches through
+// stepFaulted().
 template <class Model>
 __attribute__((noinline)) void Simulator::integrateFaulted(const Model& model, const State& start, bool rest, State* next) const
 {
@@ -344,6 +346,7 @@ void Simulator::setRotorFaults(const RotorFaults& faults)
 {
   rotor_faults_ = faults;
   rotor_faults_active_ = faults.any();
+  stepping_ = rotor_faults_active_ ? Stepping::kFaulted : nominalStepping(options_.model);
   faulted_ = FaultedRotors();
   if (!rotor_faults_active_)
     return;  // the nominal path from the next step on: nothing of faulted_ is read
@@ -370,19 +373,33 @@ void Simulator::setRotorFaults(const RotorFaults& faults)
 
 void Simulator::step()
 {
-  switch (options_.model)
-  {
-    case DynamicsModel::kNewtonEuler:
-      integrate(NewtonEulerModel { params_, disturbance_, &newton_euler_coefficients_ });
-      break;
-    case DynamicsModel::kEulerLagrange:
-      stepEulerLagrange();
-      break;
-  }
+  // stepping_ is the model with or without faulted rotors (setRotorFaults()): one
+  // byte compared, as the model alone was before the faults, so a vehicle without
+  // faults steps through the same code as one never given any.
+  if (stepping_ == Stepping::kNewtonEuler)
+    integrate<NewtonEulerModel, false>(NewtonEulerModel { params_, disturbance_, &newton_euler_coefficients_ });
+  else if (stepping_ == Stepping::kEulerLagrange)
+    stepEulerLagrange<false>();
+  else
+    stepFaulted();
   ++steps_since_time_base_;
   ++step_count_;
 }
 
+__attribute__((noinline)) void Simulator::stepFaulted()
+{
+  switch (options_.model)
+  {
+    case DynamicsModel::kNewtonEuler:
+      integrate<NewtonEulerModel, true>(NewtonEulerModel { params_, disturbance_, &newton_euler_coefficients_ });
+      break;
+    case DynamicsModel::kEulerLagrange:
+      stepEulerLagrange<true>();
+      break;
+  }
+}
+
+template <bool kFaulted>
 void Simulator::stepEulerLagrange()
 {
   // The Euler angles are singular where cos(theta) = 0 (eq. 4): W_eta^-1 and J^-1
@@ -416,18 +433,18 @@ void Simulator::stepEulerLagrange()
   if (singular)
   {
     ++singular_steps_;
-    integrate(NewtonEulerModel { params_, disturbance_, &newton_euler_coefficients_ });
+    integrate<NewtonEulerModel, kFaulted>(NewtonEulerModel { params_, disturbance_, &newton_euler_coefficients_ });
     return;
   }
   const std::uint64_t failures = numerical_failures_;
-  integrate(EulerLagrangeModel { params_, disturbance_ });
+  integrate<EulerLagrangeModel, kFaulted>(EulerLagrangeModel { params_, disturbance_ });
   if (numerical_failures_ == failures)
     return;
   // Not finite in Euler angles (integrate() kept the state): retry on the
   // quaternion, so that a state the Euler angles cannot handle never stalls the
   // simulation. Counted as a singular step when Newton-Euler succeeds.
   numerical_failures_ = failures;
-  integrate(NewtonEulerModel { params_, disturbance_, &newton_euler_coefficients_ });
+  integrate<NewtonEulerModel, kFaulted>(NewtonEulerModel { params_, disturbance_, &newton_euler_coefficients_ });
   if (numerical_failures_ == failures)
     ++singular_steps_;
 }
