@@ -101,7 +101,10 @@ class Simulator
 
   /// d^2(xi)/dt^2 at the current state and command, world frame [m/s^2],
   /// including the reaction of the ground when resting on it.
-  Eigen::Vector3d linearAcceleration() const;
+  Eigen::Vector3d linearAcceleration() const
+  {
+    return rotor_faults_active_ ? linearAccelerationOf<true>() : linearAccelerationOf<false>();
+  }
   /// d(nu)/dt at the current state and command, body frame [rad/s^2]: eq. (11),
   /// I dnu/dt + nu x (I nu) + I_r (nu x e_z) omega_Gamma = tau_B + tau_ext, with the
   /// rotors' wrench at the start of the next step (as linearAcceleration()); zero
@@ -110,9 +113,27 @@ class Simulator
   /// so its nu_dot = W_eta eta_ddot + (dW_eta/dt) eta_dot equals eq. (11)'s (the
   /// equivalence that test_euler_lagrange.cpp checks on trajectories). The input of an
   /// accelerometer at a lever arm (specificForceAtPoint() of sensor_mount.h).
-  Eigen::Vector3d angularAcceleration() const;
+  Eigen::Vector3d angularAcceleration() const
+  {
+    return rotor_faults_active_ ? angularAccelerationOf<true>() : angularAccelerationOf<false>();
+  }
   /// Accelerometer reading R^T (d^2 xi/dt^2 + g e_z), body frame [m/s^2].
-  Eigen::Vector3d specificForce() const;
+  Eigen::Vector3d specificForce() const
+  {
+    return rotor_faults_active_ ? specificForceOf<true>() : specificForceOf<false>();
+  }
+  /// The three above for a caller that knows whether a rotor has a fault
+  /// (kRotorFaults == rotorFaultsActive(), which they do not check): the same results
+  /// without asking. Vehicle::sample()'s path without faults uses the <false> ones, so
+  /// that its samples cost what they did before the faults.
+  template <bool kRotorFaults>
+  Eigen::Vector3d linearAccelerationOf() const;
+  template <bool kRotorFaults>
+  Eigen::Vector3d angularAccelerationOf() const;
+  template <bool kRotorFaults>
+  Eigen::Vector3d specificForceOf() const;
+  /// Some rotor has a fault (setRotorFaults() with RotorFaults::any()).
+  bool rotorFaultsActive() const { return rotor_faults_active_; }
 
   /// True while the vehicle touches the ground plane. Inline: every step asks.
   bool inContact() const { return params_.ground_enabled && state_.position.z() <= params_.ground_height; }

@@ -154,7 +154,13 @@ struct StepEvents
   bool numerical_failure = false;  ///< this step was not finite; the state before it was kept
   bool singular_step = false;      ///< Euler-Lagrange fell back to Newton-Euler in this step
   bool bound_excursion = false;    ///< the state left the bounds in this step (once per excursion)
-  bool any() const { return command_timeout || numerical_failure || singular_step || bound_excursion; }
+  /// A scheduled fault started or an active one ended before this step (faultChanges()
+  /// moved; an injection or clear moves it outside the steps).
+  bool faults_changed = false;
+  bool any() const
+  {
+    return command_timeout || numerical_failure || singular_step || bound_excursion || faults_changed;
+  }
 };
 
 /// Counters since construction (reset() does not clear them).
@@ -179,10 +185,32 @@ struct VehicleCounters
   std::array<std::uint64_t, kSensorFaultTargetCount> fault_dropped_samples{};
 };
 
+/// The switches of a vehicle that each of its samples carries (VehicleSample's first
+/// bytes): 4 bytes, which Vehicle::sample() copies in one move.
+struct alignas(4) SampleFlags
+{
+  /// True when the samples carry the noise models' errors (their covariances apply);
+  /// false when the noise is switched off (Vehicle::setNoiseEnabled()): the samples
+  /// are the truth and their covariances zero.
+  bool noisy = true;
+  /// Bit i set: rotor i+1 has an active fault of any type (activeFaults()), for the
+  /// markers, which draw that rotor in the fault colour.
+  std::uint8_t faulty_rotors = 0;
+  /// True while a sensor fault acts: VehicleSample::imu_step / imu_time and
+  /// odometry_sensor_step / odometry_sensor_time are written (a delay fault's are older
+  /// than step / time). False: they are not written (no cost without faults) and the
+  /// samples are of step / time.
+  bool sensor_stamps = false;
+  /// Unused: makes the struct a whole 4-byte word without padding, which a copy moves
+  /// at once (three bytes take two moves).
+  std::uint8_t reserved = 0;
+};
+static_assert(sizeof(SampleFlags) == 4, "SampleFlags is copied as one 4-byte word");
+
 /// The outputs of one step: the true state and the sensor samples that were due.
 /// Filled in place by Vehicle::sample() (no allocation), converted to messages by
 /// the front end (the covariances from imuModel() / odometryModel()).
-struct VehicleSample
+struct VehicleSample : SampleFlags
 {
   std::uint64_t step = 0;  ///< the step the outputs describe
   double time = 0.0;       ///< its simulated time [s]; every stamp is this time
@@ -191,23 +219,24 @@ struct VehicleSample
   ImuSample imu;
   /// The step and simulated time the IMU sample measures: its message's stamp. `step`
   /// and `time` except under a delay fault, which publishes an earlier sample.
+  /// Written only while sensor_stamps; use imuStep() / imuTime().
   std::uint64_t imu_step = 0;
   double imu_time = 0.0;
   bool has_odometry_sensor = false;
   OdometrySample odometry_sensor;
-  /// The same for the odometry sensor's sample.
+  /// The same for the odometry sensor's sample (odometrySensorStep() / odometrySensorTime()).
   std::uint64_t odometry_sensor_step = 0;
   double odometry_sensor_time = 0.0;
   /// The samples of the sensor suite published at this step (each with its own
   /// measurement time when delayed).
   SensorSamples sensors;
-  /// True when the samples carry the noise models' errors (their covariances apply);
-  /// false when the noise is switched off (Vehicle::setNoiseEnabled()): the samples
-  /// are the truth and their covariances zero.
-  bool noisy = true;
-  /// Bit i set: rotor i+1 has an active fault of any type (activeFaults()), for the
-  /// markers, which draw that rotor in the fault colour.
-  std::uint8_t faulty_rotors = 0;
+
+  /// The step and time the IMU sample measures (its message's stamp).
+  std::uint64_t imuStep() const { return sensor_stamps ? imu_step : step; }
+  double imuTime() const { return sensor_stamps ? imu_time : time; }
+  /// The same for the odometry sensor's sample.
+  std::uint64_t odometrySensorStep() const { return sensor_stamps ? odometry_sensor_step : step; }
+  double odometrySensorTime() const { return sensor_stamps ? odometry_sensor_time : time; }
 };
 
 /// One vehicle. Movable, so std::vector<Vehicle> works; a copy clones the random
@@ -299,12 +328,12 @@ class Vehicle
   /// false); on again, the models go on from where they stopped (biases as they were),
   /// so a seed and the same switching give the same samples. reset() does not change
   /// the switch. At construction as config.noise_enabled.
-  void setNoiseEnabled(bool enabled) { noise_enabled_ = enabled; }
-  bool noiseEnabled() const { return noise_enabled_; }
+  void setNoiseEnabled(bool enabled) { flags_.noisy = enabled; }
+  bool noiseEnabled() const { return flags_.noisy; }
 
   /// Pauses (true) or resumes (false) this vehicle (see the class comment). Not paused
   /// at construction; reset() and setState() keep the switch.
-  void setPaused(bool paused) { paused_ = paused; }
+  void setPaused(bool paused);
   bool paused() const { return paused_; }
 
   // --- faults (faults.h, docs/faults.md) -----------------------------------------
@@ -438,6 +467,22 @@ class Vehicle
   void faultsChanged();
   /// The step of the next scheduled start or end of a duration (UINT64_MAX: none).
   std::uint64_t nextFaultEvent() const;
+  /// After a command (or reset, setState(), construction): timeout_step_, the
+  /// simulator step at which the watchdog fires (max: never); then updateNextEvent().
+  void armCommandTimeout();
+  /// next_event_ from next_fault_event_ and timeout_step_.
+  void updateNextEvent();
+  /// integrate()'s events at next_event_: the faults' (updateFaults()) and the
+  /// watchdog's, into *events.
+  void scheduledEvents(StepEvents* events);
+  /// sample() while paused or while some fault acts.
+  void sampleSpecial(const DueOutputs& due, VehicleSample* out);
+  /// sample_special_ from the pause and the faults.
+  void updateSampleSpecial();
+  /// The samples due (the sensor models' draws), before sensor faults; kRotorFaults:
+  /// simulator_.rotorFaultsActive().
+  template <bool kRotorFaults>
+  inline void takeSamples(const DueOutputs& due, VehicleSample* out);
   /// The sensor faults' state from active_faults_ (configureSensorFaults(), in the
   /// sampling part).
   void configureSensorFaults();
@@ -491,7 +536,7 @@ class Vehicle
   template <class Sample, class Garbage>
   bool passStream(StreamFaults<Sample>* f, int index, Sample* value, std::uint64_t* step, double* time,
                   const Garbage& garbage);
-  /// The sensor faults on the samples sample() has just taken (sensor_faults_active_).
+  /// The sensor faults on the samples sample() has just taken (flags_.sensor_stamps).
   void applySensorFaults(const DueOutputs& due, VehicleSample* out);
 
   // What step() reads comes first, together, so that a swarm stepping many vehicles
@@ -506,9 +551,15 @@ class Vehicle
   bool out_of_bounds_ = false;
   bool paused_ = false;
   std::uint64_t held_steps_ = 0;  ///< steps of the front end's clock held while paused
-  /// The next step at which a scheduled fault starts or an active one ends (max: none):
-  /// one comparison per step without faults.
+  /// The next step (of stepCount()) at which integrate() has something to do besides
+  /// stepping: a scheduled fault starts, an active one ends, or the command times out.
+  /// One comparison per step for all of them.
+  std::uint64_t next_event_ = UINT64_MAX;
+  /// The next step at which a scheduled fault starts or an active one ends (max: none).
   std::uint64_t next_fault_event_ = UINT64_MAX;
+  /// The simulator step (simulator_.stepCount()) at which the watchdog fires (max:
+  /// none, or already timed out).
+  std::uint64_t timeout_step_ = UINT64_MAX;
   /// The disturbance given to the simulator may be stale: wind or wrench changed, or
   /// a wrench acts (it turns with the attitude, in one of the two frames).
   bool disturbance_dirty_ = true;
@@ -523,7 +574,11 @@ class Vehicle
   ImuModel imu_model_;
   OdometryNoiseModel odometry_model_;
   SensorSuite sensors_;
-  bool noise_enabled_ = true;
+  /// Copied into every sample: the noise switch, the faulty rotors, and whether some
+  /// sensor fault acts (sample() then applies them, with the samples' own stamps).
+  SampleFlags flags_;
+  /// paused_, or a sensor or rotor fault acts: sample() takes sampleSpecial().
+  bool sample_special_ = false;
   std::string bound_excursion_;
   std::string clamped_reason_;  ///< made once: a saturating controller clamps often
   // Faults.
@@ -533,7 +588,6 @@ class Vehicle
   std::size_t next_scheduled_ = 0;               ///< the first entry not started yet
   std::vector<ActiveFault> active_faults_;
   std::uint64_t fault_changes_ = 0;
-  bool sensor_faults_active_ = false;  ///< some sensor fault acts (sample() applies them)
   StreamFaults<ImuSample> imu_faults_;
   StreamFaults<OdometrySample> odometry_faults_;
   StreamFaults<GnssReading> gnss_faults_;

@@ -110,36 +110,56 @@ bool Simulator::resting() const
   return free_acceleration.z() <= 0.0;
 }
 
-Eigen::Vector3d Simulator::linearAcceleration() const
+template <bool kRotorFaults>
+Eigen::Vector3d Simulator::linearAccelerationOf() const
 {
   if (resting())
     return Eigen::Vector3d::Zero();
-  if (rotor_faults_active_)
+  if constexpr (kRotorFaults)
+  {
     return quadcopter_sim::linearAcceleration(params_, state_.orientation * Eigen::Vector3d::UnitZ(),
                                               state_.velocity, faultedWrench(0, state_.rotor_speeds).thrust,
                                               disturbance_);
-  const Eigen::Vector4d w = motor_.speedAt(0, state_.rotor_speeds, command_);
-  const RotorWrench wrench = rotorWrench(params_, w, motor_.acceleration(w, command_));
-  return quadcopter_sim::linearAcceleration(params_, state_.orientation * Eigen::Vector3d::UnitZ(), state_.velocity,
-                                            wrench.thrust, disturbance_);
+  }
+  else
+  {
+    const Eigen::Vector4d w = motor_.speedAt(0, state_.rotor_speeds, command_);
+    const RotorWrench wrench = rotorWrench(params_, w, motor_.acceleration(w, command_));
+    return quadcopter_sim::linearAcceleration(params_, state_.orientation * Eigen::Vector3d::UnitZ(),
+                                              state_.velocity, wrench.thrust, disturbance_);
+  }
 }
 
-Eigen::Vector3d Simulator::angularAcceleration() const
+template <bool kRotorFaults>
+Eigen::Vector3d Simulator::angularAccelerationOf() const
 {
   if (resting())
     return Eigen::Vector3d::Zero();
-  if (rotor_faults_active_)
+  if constexpr (kRotorFaults)
+  {
     return bodyAngularAcceleration(params_, state_.body_rates, faultedWrench(0, state_.rotor_speeds),
                                    disturbance_.torque_body);
-  const Eigen::Vector4d w = motor_.speedAt(0, state_.rotor_speeds, command_);
-  const RotorWrench wrench = rotorWrench(params_, w, motor_.acceleration(w, command_));
-  return bodyAngularAcceleration(params_, state_.body_rates, wrench, disturbance_.torque_body);
+  }
+  else
+  {
+    const Eigen::Vector4d w = motor_.speedAt(0, state_.rotor_speeds, command_);
+    const RotorWrench wrench = rotorWrench(params_, w, motor_.acceleration(w, command_));
+    return bodyAngularAcceleration(params_, state_.body_rates, wrench, disturbance_.torque_body);
+  }
 }
 
-Eigen::Vector3d Simulator::specificForce() const
+template <bool kRotorFaults>
+Eigen::Vector3d Simulator::specificForceOf() const
 {
-  return quadcopter_sim::specificForce(params_, state_.orientation, linearAcceleration());
+  return quadcopter_sim::specificForce(params_, state_.orientation, linearAccelerationOf<kRotorFaults>());
 }
+
+template Eigen::Vector3d Simulator::linearAccelerationOf<false>() const;
+template Eigen::Vector3d Simulator::linearAccelerationOf<true>() const;
+template Eigen::Vector3d Simulator::angularAccelerationOf<false>() const;
+template Eigen::Vector3d Simulator::angularAccelerationOf<true>() const;
+template Eigen::Vector3d Simulator::specificForceOf<false>() const;
+template Eigen::Vector3d Simulator::specificForceOf<true>() const;
 
 namespace
 {
@@ -378,10 +398,10 @@ void Simulator::step()
   // faults steps through the same code as one never given any.
   if (stepping_ == Stepping::kNewtonEuler)
     integrate<NewtonEulerModel, false>(NewtonEulerModel { params_, disturbance_, &newton_euler_coefficients_ });
-  else if (stepping_ == Stepping::kEulerLagrange)
-    stepEulerLagrange<false>();
-  else
+  else if (__builtin_expect(stepping_ == Stepping::kFaulted, 0))
     stepFaulted();
+  else
+    stepEulerLagrange<false>();
   ++steps_since_time_base_;
   ++step_count_;
 }

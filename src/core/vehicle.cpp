@@ -257,12 +257,12 @@ Vehicle::Vehicle(const VehicleConfig& config)
   , imu_model_(config.imu_noise, config.outputs.imu, config.seed)
   , odometry_model_(config.odometry_noise, config.seed)
   , sensors_(config.sensors, config.outputs, config.seed, config.params.ground_height)
-  , noise_enabled_(config.noise_enabled)
   , clamped_reason_("clamped: rotor speeds above max_rotor_speed = " + show(config.params.max_rotor_speed) +
                     " rad/s were limited to it")
   , fault_limits_(quadcopter_sim::faultLimits(config))
   , schedule_faults_(config.faults)
 {
+  flags_.noisy = config.noise_enabled;
   // Validated above, so neither can fail.
   simulator_.setState(config_.initial_state);
   simulator_.setCommand(config_.initial_state.rotor_speeds);
@@ -276,6 +276,7 @@ Vehicle::Vehicle(const VehicleConfig& config)
     schedule_steps_.push_back(static_cast<std::uint64_t>(std::llround(f.at / h)));
   next_fault_event_ = schedule_steps_.empty() ? UINT64_MAX : schedule_steps_.front();
   seedDropGenerators(config.seed, &drop_generators_);
+  armCommandTimeout();  // from t = 0, as if commanded then
 }
 
 // --- faults -----------------------------------------------------------------------
@@ -358,9 +359,14 @@ void Vehicle::updateFaults()
     changed = true;
   }
   if (changed)
+  {
     faultsChanged();
+  }
   else
+  {
     next_fault_event_ = nextFaultEvent();
+    updateNextEvent();
+  }
 }
 
 std::uint64_t Vehicle::nextFaultEvent() const
@@ -401,7 +407,13 @@ void Vehicle::faultsChanged()
   }
   simulator_.setRotorFaults(rotor);
   configureSensorFaults();
+  std::uint8_t faulty = 0;
+  for (const ActiveFault& a : active_faults_)
+    if (isRotor(a.fault.target))
+      faulty = static_cast<std::uint8_t>(faulty | (1u << rotorIndex(a.fault.target)));
+  flags_.faulty_rotors = faulty;
   next_fault_event_ = nextFaultEvent();
+  updateNextEvent();
   ++fault_changes_;
 }
 
@@ -491,7 +503,8 @@ void Vehicle::configureSensorFaults()
   any = configureStream(&baro_faults_, FaultTarget::kBaro, 0) || any;
   any = configureStream(&mag_faults_, FaultTarget::kMag, sensors_.delayLineCapacity(OutputStream::kMag)) || any;
   any = configureStream(&range_faults_, FaultTarget::kRange, sensors_.delayLineCapacity(OutputStream::kRange)) || any;
-  sensor_faults_active_ = any;
+  flags_.sensor_stamps = any;  // applySensorFaults() writes the samples' own stamps
+  updateSampleSpecial();
 }
 
 template <class Sample, class Garbage>
@@ -740,6 +753,7 @@ InputResult Vehicle::setCommand(const Eigen::Vector4d& rotor_speeds)
   }
   last_command_time_ = simulator_.time();
   timed_out_ = false;
+  armCommandTimeout();
   return simulator_.command() == rotor_speeds ? result(InputStatus::kAccepted)
                                               : result(InputStatus::kClamped, clamped_reason_);
 }
@@ -828,6 +842,7 @@ InputResult Vehicle::setState(const StateRequest& request)
   simulator_.setCommand(state.rotor_speeds);
   last_command_time_ = simulator_.time();
   timed_out_ = false;
+  armCommandTimeout();
   out_of_bounds_ = false;  // within the limits: checked above
   return result(InputStatus::kAccepted);
 }
@@ -864,6 +879,7 @@ InputResult Vehicle::reset()
   simulator_.setCommand(config_.initial_state.rotor_speeds);
   last_command_time_ = simulator_.time();
   timed_out_ = false;
+  armCommandTimeout();
   out_of_bounds_ = false;
   imu_model_.reset(config_.seed);  // the same random sequence as from the start
   odometry_model_.reset(config_.seed);
@@ -875,6 +891,73 @@ InputResult Vehicle::reset()
   updateDisturbance();
   ++counters_.resets;
   return result(InputStatus::kAccepted);
+}
+
+void Vehicle::armCommandTimeout()
+{
+  // The watchdog fires at the start of the first step whose simulated time t has
+  // t - last_command_time_ >= command_timeout_ - kTimeTolerance, t = simulator_.timeAfter(k)
+  // k steps from now (the simulator's own steps: a held step does not age the
+  // command). t is non-decreasing in k (n * h and the sums are rounded monotonically),
+  // so the first such k is found from an estimate and the same expression evaluated
+  // at the neighbours: the step at which a test at every step would fire, exactly.
+  timeout_step_ = UINT64_MAX;
+  if (command_timeout_ > 0.0 && !timed_out_)
+  {
+    const double threshold = command_timeout_ - kTimeTolerance;
+    const auto fires = [&](std::uint64_t k) { return simulator_.timeAfter(k) - last_command_time_ >= threshold; };
+    const double estimate =
+        std::ceil((threshold - (simulator_.time() - last_command_time_)) / simulator_.options().time_step);
+    if (estimate < 9e15)  // else beyond any run (2^53 steps): never
+    {
+      std::uint64_t k = estimate > 0.0 ? static_cast<std::uint64_t>(estimate) : 0;
+      while (k > 0 && fires(k - 1))
+        --k;
+      while (!fires(k))
+        ++k;
+      timeout_step_ = simulator_.stepCount() + k;
+    }
+  }
+  updateNextEvent();
+}
+
+void Vehicle::updateNextEvent()
+{
+  // In the steps of stepCount(), which counts the held steps too: the watchdog's step
+  // moves with them (it is set again when the vehicle resumes, setPaused()).
+  const std::uint64_t timeout = timeout_step_ == UINT64_MAX ? UINT64_MAX : timeout_step_ + held_steps_;
+  next_event_ = std::min(next_fault_event_, timeout);
+}
+
+void Vehicle::setPaused(bool paused)
+{
+  paused_ = paused;
+  updateSampleSpecial();
+  updateNextEvent();
+}
+
+void Vehicle::updateSampleSpecial()
+{
+  sample_special_ = paused_ || flags_.sensor_stamps || simulator_.rotorFaultsActive();
+}
+
+void Vehicle::scheduledEvents(StepEvents* events)
+{
+  if (stepCount() >= next_fault_event_)
+  {
+    const std::uint64_t changes = fault_changes_;
+    updateFaults();
+    events->faults_changed = fault_changes_ != changes;
+  }
+  if (simulator_.stepCount() >= timeout_step_)
+  {
+    timed_out_ = true;
+    timeout_step_ = UINT64_MAX;
+    ++counters_.command_timeouts;
+    simulator_.setCommand(Eigen::Vector4d::Zero());
+    events->command_timeout = true;
+  }
+  updateNextEvent();
 }
 
 void Vehicle::updateDisturbance()
@@ -904,16 +987,10 @@ void Vehicle::updateDisturbance()
 StepEvents Vehicle::integrate()
 {
   StepEvents events;
-  if (stepCount() >= next_fault_event_)  // a scheduled fault starts or an active one ends
-    updateFaults();
-  if (command_timeout_ > 0.0 && !timed_out_ &&
-      simulator_.time() - last_command_time_ >= command_timeout_ - kTimeTolerance)
-  {
-    timed_out_ = true;
-    ++counters_.command_timeouts;
-    simulator_.setCommand(Eigen::Vector4d::Zero());
-    events.command_timeout = true;
-  }
+  // A scheduled fault starts or an active one ends, or the command times out: one
+  // comparison per step for all of them (updateNextEvent()).
+  if (stepCount() >= next_event_)
+    scheduledEvents(&events);
   if (disturbance_dirty_ || wrench_.active)  // else the simulator's disturbance is current
     updateDisturbance();
   simulator_.step();
@@ -951,42 +1028,26 @@ StepEvents Vehicle::integrate()
   return events;
 }
 
-void Vehicle::sample(const DueOutputs& due, VehicleSample* out)
+// Inlined into sample() (and sampleSpecial()): the nominal path is one function, as
+// before the faults.
+template <bool kRotorFaults>
+__attribute__((always_inline)) inline void Vehicle::takeSamples(const DueOutputs& due, VehicleSample* out)
 {
   const State& s = simulator_.state();
-  out->step = stepCount();
-  out->time = time();
-  out->state = s;
-  out->faulty_rotors = 0;  // the rotors with an active fault, for the markers (bit i: rotor i+1)
-  for (const ActiveFault& a : active_faults_)
-    if (isRotor(a.fault.target))
-      out->faulty_rotors = static_cast<std::uint8_t>(out->faulty_rotors | (1u << rotorIndex(a.fault.target)));
-  if (paused_)
-  {
-    // Held: no sample, so the noise models go on after the pause where they stopped.
-    out->noisy = noise_enabled_;
-    out->has_imu = false;
-    out->has_odometry_sensor = false;
-    out->sensors.clear();
-    return;
-  }
   // The sensor models advance one sample per output (their rates are the output
   // rates), the IMU first.
-  out->noisy = noise_enabled_;
   out->has_imu = due.imu;
   if (due.imu)
   {
-    out->imu_step = out->step;
-    out->imu_time = out->time;
     // The truth at the IMU's mount (the centre of mass unless imu/position or
     // imu/rpy say otherwise: then the lever arm's nu_dot x r + nu x (nu x r)).
     Eigen::Vector3d rate = s.body_rates;
-    Eigen::Vector3d specific_force = simulator_.specificForce();
+    Eigen::Vector3d specific_force = simulator_.specificForceOf<kRotorFaults>();
     Eigen::Quaterniond orientation = s.orientation;
     if (sensors_.imuMounted())
-      sensors_.imuAtMount(s.body_rates, simulator_.specificForce(), simulator_.angularAcceleration(), s.orientation,
+      sensors_.imuAtMount(s.body_rates, simulator_.specificForceOf<kRotorFaults>(), simulator_.angularAccelerationOf<kRotorFaults>(), s.orientation,
                           &rate, &specific_force, &orientation);
-    if (noise_enabled_)
+    if (flags_.noisy)
     {
       out->imu = imu_model_.measure(rate, specific_force, orientation);
     }
@@ -1002,11 +1063,9 @@ void Vehicle::sample(const DueOutputs& due, VehicleSample* out)
   out->has_odometry_sensor = due.odometry_sensor;
   if (due.odometry_sensor)
   {
-    out->odometry_sensor_step = out->step;
-    out->odometry_sensor_time = out->time;
     if (!sensors_.odometryMounted())
     {
-      if (noise_enabled_)
+      if (flags_.noisy)
         out->odometry_sensor = odometry_model_.measure(s);
       else
       {
@@ -1021,19 +1080,57 @@ void Vehicle::sample(const DueOutputs& due, VehicleSample* out)
       // The pose and twist of the sensor's frame (odometry_sensor/position, /rpy).
       OdometrySample& o = out->odometry_sensor;
       sensors_.odometryAtMount(s, &o.position, &o.orientation, &o.linear_velocity, &o.angular_velocity);
-      if (noise_enabled_)
+      if (flags_.noisy)
         o = odometry_model_.measure(o.position, o.orientation, o.linear_velocity, o.angular_velocity);
     }
   }
   // Then the GNSS receiver, barometer, magnetometer and rangefinder, each from its own
   // generators.
   if (due.anySensor())
-    sensors_.sample(due, s, stepCount(), time(), noise_enabled_, &out->sensors);
+    sensors_.sample(due, s, stepCount(), time(), flags_.noisy, &out->sensors);
   else
     out->sensors.clear();
-  // The faults act on the samples as taken: the models drew as without them.
-  if (sensor_faults_active_)
-    applySensorFaults(due, out);
+}
+
+void Vehicle::sample(const DueOutputs& due, VehicleSample* out)
+{
+  out->step = stepCount();
+  out->time = time();
+  out->state = simulator_.state();
+  // noisy, the rotors with an active fault (for the markers), sensor_stamps: 4 bytes.
+  static_cast<SampleFlags&>(*out) = flags_;
+  if (sample_special_)
+  {
+    // Paused, or some fault acts: out of line, so that the samples of a vehicle
+    // without either cost what they did before the faults.
+    sampleSpecial(due, out);
+    return;
+  }
+  takeSamples<false>(due, out);
+}
+
+__attribute__((noinline)) void Vehicle::sampleSpecial(const DueOutputs& due, VehicleSample* out)
+{
+  if (paused_)
+  {
+    // Held: no sample, so the noise models go on after the pause where they stopped.
+    out->has_imu = false;
+    out->has_odometry_sensor = false;
+    out->sensors.clear();
+    return;
+  }
+  if (simulator_.rotorFaultsActive())
+    takeSamples<true>(due, out);  // the accelerations of the faulted rotors
+  else
+    takeSamples<false>(due, out);
+  if (!flags_.sensor_stamps)
+    return;
+  // The faults act on the samples as taken: the models drew as without them. The IMU
+  // and odometry samples' own stamps (VehicleSample::sensor_stamps), which a delay
+  // fault moves back.
+  out->imu_step = out->odometry_sensor_step = out->step;
+  out->imu_time = out->odometry_sensor_time = out->time;
+  applySensorFaults(due, out);
 }
 
 VehicleCounters Vehicle::counters() const

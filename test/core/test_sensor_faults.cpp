@@ -87,16 +87,16 @@ Pub pub(const VehicleSample& s, int stream)
   {
     case 0:
       p.has = s.has_imu;
-      p.step = s.imu_step;
-      p.time = s.imu_time;
+      p.step = s.imuStep();
+      p.time = s.imuTime();
       append(&p.v, s.imu.angular_velocity);
       append(&p.v, s.imu.linear_acceleration);
       append(&p.v, s.imu.orientation);
       break;
     case 1:
       p.has = s.has_odometry_sensor;
-      p.step = s.odometry_sensor_step;
-      p.time = s.odometry_sensor_time;
+      p.step = s.odometrySensorStep();
+      p.time = s.odometrySensorTime();
       append(&p.v, s.odometry_sensor.position);
       append(&p.v, s.odometry_sensor.orientation);
       append(&p.v, s.odometry_sensor.linear_velocity);
@@ -246,9 +246,9 @@ TEST(SensorFaults, WithoutFaultsTheSamplesAreTheTwinsAndStampedAtTheirStep)
     }
     EXPECT_GT(published, 3u) << kStreams[k];
   }
-  EXPECT_EQ(r.faulted[10].imu_step, 10u);
-  EXPECT_EQ(r.faulted[10].imu_time, r.faulted[10].time);
-  EXPECT_EQ(r.faulted[10].odometry_sensor_step, 10u);
+  EXPECT_EQ(r.faulted[10].imuStep(), 10u);
+  EXPECT_EQ(r.faulted[10].imuTime(), r.faulted[10].time);
+  EXPECT_EQ(r.faulted[10].odometrySensorStep(), 10u);
 }
 
 TEST(SensorFaults, OffPublishesNothingAndIsCounted)

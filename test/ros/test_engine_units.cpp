@@ -216,6 +216,7 @@ TEST(BagSink, PassesAFaultsGarbageAndDelayedStampsAndSkipsWhatAFaultHeldBack)
       v.imu_model = &imu_model;
       v.odometry_model = &odometry_model;
       v.sample.step = v.sample.imu_step = k;
+      v.sample.sensor_stamps = true;  // as under a sensor fault: the samples' own stamps
       v.sample.has_imu = k % 3 != 1;
       v.sample.imu.angular_velocity.setConstant(nan);
       v.sample.imu.linear_acceleration.setConstant(inf);

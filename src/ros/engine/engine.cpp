@@ -335,10 +335,12 @@ void Engine::stepAll()
   {
     const StepEvents events = vehicles_[i].step();
     if (events.any())
+    {
       report(i, events);
-    // A scheduled fault started or a duration ended at the start of this step.
-    if (vehicles_[i].faultChanges() != fault_changes_seen_[i])
-      faultsChanged(i, vehicles_[i].time() - time_step_);
+      // A scheduled fault started or a duration ended at the start of this step.
+      if (events.faults_changed)
+        faultsChanged(i, vehicles_[i].time() - time_step_);
+    }
   }
   if (hook_)
     hook_->afterStep(vehicles_);
@@ -470,13 +472,16 @@ void Engine::advance(std::uint64_t target, const std::chrono::steady_clock::time
   {
     if (!pending_.empty() && pending_.front().step <= steps_)
     {
+      bool calls = false;
       while (!pending_.empty() && pending_.front().step <= steps_)
       {
         Queue::Entry entry = std::move(pending_.front());
         pending_.pop_front();
+        calls = calls || entry.input.kind == EngineInput::Kind::kCall;
         apply(entry.input, entry.step);
       }
-      checkFaultChanges();  // an input may have injected or cleared a fault
+      if (calls)
+        checkFaultChanges();  // a call may have injected or cleared a fault (a command cannot)
       next_output = nextOutputStep(steps_);  // an input may have switched the markers
     }
     if (paused_ || steps_ >= target)
@@ -503,13 +508,16 @@ void Engine::applyDue()
   for (Queue::Entry& e : incoming_)
     pending_.push_back(std::move(e));
   incoming_.clear();
+  bool calls = false;
   while (!pending_.empty() && pending_.front().step <= steps_)
   {
     Queue::Entry entry = std::move(pending_.front());
     pending_.pop_front();
+    calls = calls || entry.input.kind == EngineInput::Kind::kCall;
     apply(entry.input, entry.step);
   }
-  checkFaultChanges();
+  if (calls)
+    checkFaultChanges();  // a call may have injected or cleared a fault (a command cannot)
 }
 
 void Engine::setPausedOnPhysicsThread(bool paused)

@@ -142,16 +142,16 @@ void RosPublisherSink::publish(const StepOutput& out)
     {
       mark();
       const ros::Time stamp =
-          v.sample.imu_step == v.sample.step ? out.stamp : stampAt(out.origin, v.sample.imu_time);
+          v.sample.imuStep() == v.sample.step ? out.stamp : stampAt(out.origin, v.sample.imuTime());
       p.imu.publishLazily([&]
                           { return boost::make_shared<sensor_msgs::Imu>(toImu(v.sample.imu, *v.imu_model, stamp, d.imu_frame)); });
     }
     if (v.due.odometry_sensor && v.sample.has_odometry_sensor && p.odometry_sensor)
     {
       mark();
-      const ros::Time stamp = v.sample.odometry_sensor_step == v.sample.step ?
+      const ros::Time stamp = v.sample.odometrySensorStep() == v.sample.step ?
                                   out.stamp :
-                                  stampAt(out.origin, v.sample.odometry_sensor_time);
+                                  stampAt(out.origin, v.sample.odometrySensorTime());
       p.odometry_sensor.publishLazily(
           [&]
           {
