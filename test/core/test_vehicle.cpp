@@ -274,6 +274,82 @@ TEST(VehicleWatchdog, OffWithZeroTimeout)
   EXPECT_FALSE(v.timedOut());
 }
 
+/// The watchdog's step is worked out when a command arrives (Vehicle::armCommandTimeout()),
+/// not tested at every step. It must fire at exactly the step at which the per-step test
+/// of before would have: at the start of the first step with t - t_command >= timeout - 1e-12,
+/// t = n h in the simulator's steps (a held step does not age the command). Checked here
+/// against that test, written out, for steps whose multiples round (1/3000 s, 1/1100 s),
+/// timeouts that are and are not whole steps (one step, 1e-13 s, 0.0123 s, 0.3 s), and
+/// seeded commands, rejected commands, pauses, resets and state requests in between.
+TEST(VehicleWatchdog, FiresAtTheStepThePerStepTestGives)
+{
+  std::uint64_t seed = 0x9e3779b97f4a7c15ull;
+  const auto next = [&seed](std::uint64_t n)
+  {
+    seed ^= seed << 13;
+    seed ^= seed >> 7;
+    seed ^= seed << 17;
+    return seed % n;
+  };
+  int fired_total = 0;
+  for (const double h : { 1e-3, 1.0 / 3000.0, 1.0 / 1100.0 })
+  {
+    for (const double timeout : { h, 1e-13, 0.0123, 0.3 })
+    {
+      VehicleConfig config = flyingConfig();
+      config.options.time_step = h;
+      config.outputs.physics_rate = 1.0 / h;
+      config.command_timeout = timeout;
+      config.initial_state.position.z() = 1000.0;
+      Vehicle v(config);
+      const Eigen::Vector4d hover = config.initial_state.rotor_speeds;
+      std::uint64_t n = 0;  // the simulator's steps
+      double last_command = 0.0;
+      bool timed_out = false;
+      bool paused = false;
+      for (int k = 0; k < 3000; ++k)
+      {
+        switch (next(40))
+        {
+          case 0:
+          case 1:
+            ASSERT_TRUE(v.setCommand(hover).applied());
+            last_command = static_cast<double>(n) * h;
+            timed_out = false;
+            break;
+          case 2:
+            EXPECT_FALSE(v.setCommand(Eigen::Vector4d::Constant(kNaN)).applied());  // changes nothing
+            break;
+          case 3:
+            paused = !paused;
+            v.setPaused(paused);
+            break;
+          case 4:
+            v.reset();
+            last_command = static_cast<double>(n) * h;
+            timed_out = false;
+            break;
+          default:
+            break;
+        }
+        const bool fires = !paused && !timed_out && static_cast<double>(n) * h - last_command >= timeout - 1e-12;
+        const StepEvents e = v.step();
+        ASSERT_EQ(e.command_timeout, fires) << "h " << h << ", timeout " << timeout << ", iteration " << k;
+        if (fires)
+        {
+          timed_out = true;
+          ++fired_total;
+          ASSERT_EQ(v.command(), Eigen::Vector4d::Zero());
+        }
+        if (!paused)
+          ++n;
+        ASSERT_EQ(v.timedOut(), timed_out);
+      }
+    }
+  }
+  EXPECT_GT(fired_total, 100) << "the comparison covered many firings";
+}
+
 // --- wind and wrench ------------------------------------------------------------
 
 TEST(VehicleWind, HostileWindIsRejected)
