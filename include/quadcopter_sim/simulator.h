@@ -139,7 +139,15 @@ class Simulator
   bool inContact() const { return params_.ground_enabled && state_.position.z() <= params_.ground_height; }
   /// True while the ground holds the vehicle: in contact, not moving up, and the
   /// thrust (with any external force) too small to lift it.
-  bool resting() const;
+  bool resting() const { return rotor_faults_active_ ? restingOf<true>() : restingOf<false>(); }
+  /// resting() for a caller that knows whether a rotor has a fault (as the accelerations'
+  /// Of versions below). Inline: the flight's answer (not in contact, or moving up)
+  /// costs no call.
+  template <bool kRotorFaults>
+  bool restingOf() const
+  {
+    return inContact() && state_.velocity.z() <= 0.0 && groundHolds<kRotorFaults>();
+  }
   /// Steps whose result was not finite and was discarded (the state was kept).
   std::uint64_t numericalFailures() const { return numerical_failures_; }
   /// Steps of the Euler-Lagrange model taken with Newton-Euler because the
@@ -151,6 +159,10 @@ class Simulator
   static constexpr double kEulerLagrangeMinCosPitch = 0.02;  // |theta| > ~88.85 deg
 
  private:
+  /// In contact and not moving up: whether the thrust (with any external force) is
+  /// too small to lift the body (restingOf()).
+  template <bool kRotorFaults>
+  bool groundHolds() const;
   /// One step of `model`; kFaulted: some rotor has a fault (integrateFaulted()).
   template <class Model, bool kFaulted>
   void integrate(const Model& model);

@@ -11,6 +11,7 @@
 
 #include <array>
 #include <cstdint>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -157,11 +158,18 @@ struct StepEvents
   /// A scheduled fault started or an active one ended before this step (faultChanges()
   /// moved; an injection or clear moves it outside the steps).
   bool faults_changed = false;
+  /// Always false: pads the events to one 8-byte word, which any() tests at once (and
+  /// a step returns in one register).
+  bool unused[3] = { false, false, false };
   bool any() const
   {
-    return command_timeout || numerical_failure || singular_step || bound_excursion || faults_changed;
+    std::uint64_t word;
+    std::memcpy(&word, this, sizeof word);  // five flags and three false bytes
+    return word != 0;
   }
 };
+
+static_assert(sizeof(StepEvents) == 8, "StepEvents::any() reads it as one word");
 
 /// Counters since construction (reset() does not clear them).
 struct VehicleCounters

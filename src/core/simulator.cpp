@@ -88,15 +88,14 @@ bool Simulator::setState(const State& state)
   return true;
 }
 
-bool Simulator::resting() const
+template <bool kRotorFaults>
+bool Simulator::groundHolds() const
 {
-  if (!inContact() || state_.velocity.z() > 0.0)
-    return false;
   // The ground holds the body while the thrust (plus any external force) cannot
   // lift it: the vertical acceleration of the free body would point down.
   // The rotor speeds that the next step starts with (the command, for ideal motors).
   RotorWrench wrench;
-  if (rotor_faults_active_)
+  if constexpr (kRotorFaults)
   {
     wrench = faultedWrench(0, state_.rotor_speeds);  // only its thrust is used
   }
@@ -110,10 +109,13 @@ bool Simulator::resting() const
   return free_acceleration.z() <= 0.0;
 }
 
+template bool Simulator::groundHolds<false>() const;
+template bool Simulator::groundHolds<true>() const;
+
 template <bool kRotorFaults>
 Eigen::Vector3d Simulator::linearAccelerationOf() const
 {
-  if (resting())
+  if (restingOf<kRotorFaults>())
     return Eigen::Vector3d::Zero();
   if constexpr (kRotorFaults)
   {
@@ -133,7 +135,7 @@ Eigen::Vector3d Simulator::linearAccelerationOf() const
 template <bool kRotorFaults>
 Eigen::Vector3d Simulator::angularAccelerationOf() const
 {
-  if (resting())
+  if (restingOf<kRotorFaults>())
     return Eigen::Vector3d::Zero();
   if constexpr (kRotorFaults)
   {
@@ -216,7 +218,7 @@ template <class Model, bool kFaulted>
 void Simulator::integrate(const Model& model)
 {
   const double h = options_.time_step;
-  const bool rest = resting();
+  const bool rest = restingOf<kFaulted>();
   State held;  // only used when resting (no copy of the state otherwise)
   if (rest)
   {
