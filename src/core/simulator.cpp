@@ -127,8 +127,8 @@ Eigen::Vector3d Simulator::linearAccelerationOf() const
   {
     const Eigen::Vector4d w = motor_.speedAt(0, state_.rotor_speeds, command_);
     const RotorWrench wrench = rotorWrench(params_, w, motor_.acceleration(w, command_));
-    return quadcopter_sim::linearAcceleration(params_, state_.orientation * Eigen::Vector3d::UnitZ(),
-                                              state_.velocity, wrench.thrust, disturbance_);
+    return quadcopter_sim::linearAcceleration(params_, state_.orientation * Eigen::Vector3d::UnitZ(), state_.velocity,
+                                              wrench.thrust, disturbance_);
   }
 }
 

@@ -1045,8 +1045,9 @@ __attribute__((always_inline)) inline void Vehicle::takeSamples(const DueOutputs
     Eigen::Vector3d specific_force = simulator_.specificForceOf<kRotorFaults>();
     Eigen::Quaterniond orientation = s.orientation;
     if (sensors_.imuMounted())
-      sensors_.imuAtMount(s.body_rates, simulator_.specificForceOf<kRotorFaults>(), simulator_.angularAccelerationOf<kRotorFaults>(), s.orientation,
-                          &rate, &specific_force, &orientation);
+      sensors_.imuAtMount(s.body_rates, simulator_.specificForceOf<kRotorFaults>(),
+                          simulator_.angularAccelerationOf<kRotorFaults>(), s.orientation, &rate, &specific_force,
+                          &orientation);
     if (flags_.noisy)
     {
       out->imu = imu_model_.measure(rate, specific_force, orientation);

@@ -481,7 +481,7 @@ void Engine::advance(std::uint64_t target, const std::chrono::steady_clock::time
         apply(entry.input, entry.step);
       }
       if (calls)
-        checkFaultChanges();  // a call may have injected or cleared a fault (a command cannot)
+        checkFaultChanges();                 // a call may have injected or cleared a fault (a command cannot)
       next_output = nextOutputStep(steps_);  // an input may have switched the markers
     }
     if (paused_ || steps_ >= target)

@@ -353,16 +353,17 @@ void BagSink::write(const StepOutput& out)
     if (s.odom)
       s.odom_message = toOdometry(v.sample.state, out.stamp, d.world_frame, d.base_frame);
     if (s.imu)
-      s.imu_message = toImu(v.sample.imu, *v.imu_model,
-                            v.sample.imuStep() == v.sample.step ? out.stamp : stampAt(out.origin, v.sample.imuTime()),
-                            d.imu_frame);
+      s.imu_message =
+          toImu(v.sample.imu, *v.imu_model,
+                v.sample.imuStep() == v.sample.step ? out.stamp : stampAt(out.origin, v.sample.imuTime()), d.imu_frame);
     if (s.rotor_speeds)
       s.rotor_speeds_message = toRotorSpeeds(v.sample.state.rotor_speeds, out.stamp, d.base_frame);
     if (s.odometry_sensor)
-      s.odometry_sensor_message = toOdometry(
-          v.sample.odometry_sensor, *v.odometry_model,
-          v.sample.odometrySensorStep() == v.sample.step ? out.stamp : stampAt(out.origin, v.sample.odometrySensorTime()),
-          d.world_frame, d.odometry_sensor_frame);
+      s.odometry_sensor_message = toOdometry(v.sample.odometry_sensor, *v.odometry_model,
+                                             v.sample.odometrySensorStep() == v.sample.step
+                                                 ? out.stamp
+                                                 : stampAt(out.origin, v.sample.odometrySensorTime()),
+                                             d.world_frame, d.odometry_sensor_frame);
     const SensorSamples& sensors = v.sample.sensors;
     s.gnss = v.due.gnss && sensors.gnss.has && d.gnss && record.gnss;
     if (s.gnss)

@@ -141,17 +141,16 @@ void RosPublisherSink::publish(const StepOutput& out)
     if (v.due.imu && v.sample.has_imu)
     {
       mark();
-      const ros::Time stamp =
-          v.sample.imuStep() == v.sample.step ? out.stamp : stampAt(out.origin, v.sample.imuTime());
+      const ros::Time stamp = v.sample.imuStep() == v.sample.step ? out.stamp : stampAt(out.origin, v.sample.imuTime());
       p.imu.publishLazily([&]
                           { return boost::make_shared<sensor_msgs::Imu>(toImu(v.sample.imu, *v.imu_model, stamp, d.imu_frame)); });
     }
     if (v.due.odometry_sensor && v.sample.has_odometry_sensor && p.odometry_sensor)
     {
       mark();
-      const ros::Time stamp = v.sample.odometrySensorStep() == v.sample.step ?
-                                  out.stamp :
-                                  stampAt(out.origin, v.sample.odometrySensorTime());
+      const ros::Time stamp = v.sample.odometrySensorStep() == v.sample.step
+                                  ? out.stamp
+                                  : stampAt(out.origin, v.sample.odometrySensorTime());
       p.odometry_sensor.publishLazily(
           [&]
           {
