@@ -402,6 +402,8 @@ class Vehicle
   /// Simulated time of the front end's clock [s]: time_step x steps since construction,
   /// held steps included (the stamps of the outputs).
   double time() const { return simulator_.timeAfter(held_steps_); }
+  /// time() `steps` steps later, computed as time() will be then (bit for bit).
+  double timeAfter(std::uint64_t steps) const { return simulator_.timeAfter(held_steps_ + steps); }
   /// Steps since construction, held steps included (not reset by reset()); the output
   /// schedule's step.
   std::uint64_t stepCount() const { return simulator_.stepCount() + held_steps_; }

@@ -212,6 +212,32 @@ class Faults(unittest.TestCase):
         with self.latest.condition:
             self.assertEqual(names(self.latest.faults["/uav1/faults"][-1]), [("rotor/3", "off")])
 
+    def test_5_paused_node_shows_a_change_at_once(self):
+        # After test 3's clear: the node paused, a fault injected and cleared; the
+        # latched topic shows each change while the node stays paused (the simulated
+        # time in both answers is the same).
+        self.latest.fault_message("/quadcopter/faults", lambda m: not m.active and m.header.stamp.to_sec() > 0.9,
+                                  "the end of the scheduled fault")
+        rospy.ServiceProxy("/quadcopter/sim/pause", Empty)()
+        try:
+            answer = self.inject("gnss", "bias", [4.0, 5.0, 6.0], 0.0)
+            self.assertTrue(answer.accepted, answer.message)
+            shown = self.latest.fault_message(
+                "/quadcopter/faults", lambda m: names(m) == [("gnss", "bias")] and m.active[0].value[0] == 4.0,
+                "the fault injected while paused")
+            # Stamped as while running: the first state it will act on.
+            self.assertAlmostEqual(shown.header.stamp.to_sec(), shown.active[0].since + TIME_STEP, delta=1e-6)
+            cleared = self.clear()
+            self.assertTrue(cleared.success, cleared.message)
+            self.latest.fault_message("/quadcopter/faults",
+                                      lambda m: not m.active and m.header.stamp >= shown.header.stamp,
+                                      "the empty set after clear_faults while paused")
+            injected_at = answer.message.split("from simulated time ")[1]
+            cleared_at = cleared.message.split("at simulated time ")[1]
+            self.assertEqual(injected_at, cleared_at, "the node stayed paused")
+        finally:
+            rospy.ServiceProxy("/quadcopter/sim/unpause", Empty)()
+
 
 if __name__ == "__main__":
     rostest.rosrun(PACKAGE, "faults", Faults)

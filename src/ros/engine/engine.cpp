@@ -390,14 +390,34 @@ void Engine::emit(std::uint64_t step, const std::chrono::steady_clock::time_poin
     for (OutputSink* sink : sinks_)
       sink->write(output_);
   if (faults_pending_)
+    faultsSent();
+}
+
+void Engine::faultsSent()
+{
+  for (VehicleOutput& out : output_.vehicles)
   {
-    for (VehicleOutput& out : output_.vehicles)
-    {
-      out.faults_changed = out.faults_initial = false;
-      out.faults.clear();  // the set goes out once; copies of later outputs stay cheap
-    }
-    faults_pending_ = false;
+    out.faults_changed = out.faults_initial = false;
+    out.faults.clear();  // the set goes out once; copies of later outputs stay cheap
   }
+  faults_pending_ = false;
+}
+
+void Engine::emitFaultsWhilePaused()
+{
+  if (!paused_ || !faults_pending_)
+    return;
+  output_.step = steps_ + 1;
+  output_.time = vehicles_.front().timeAfter(1);
+  output_.stamp = stampAt(origin_, output_.time);
+  output_.origin = origin_;
+  output_.clock = false;
+  output_.has_deadline = false;
+  for (VehicleOutput& out : output_.vehicles)
+    out.due = DueOutputs();  // the faults only: no sample is drawn, nothing else goes out
+  for (OutputSink* sink : sinks_)
+    sink->write(output_);
+  faultsSent();
 }
 
 bool Engine::takeClock(std::uint64_t step)
@@ -493,6 +513,7 @@ void Engine::advance(std::uint64_t target, const std::chrono::steady_clock::time
       next_output = nextOutputStep(steps_);
     }
   }
+  emitFaultsWhilePaused();  // a service's fault change while paused is seen at once
   if (paused_ && steps_ < target)
   {
     // Paused inside the batch: what came later takes effect when it resumes.
@@ -517,7 +538,10 @@ void Engine::applyDue()
     apply(entry.input, entry.step);
   }
   if (calls)
+  {
     checkFaultChanges();  // a call may have injected or cleared a fault (a command cannot)
+    emitFaultsWhilePaused();
+  }
 }
 
 void Engine::setPausedOnPhysicsThread(bool paused)

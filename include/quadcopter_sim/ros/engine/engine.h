@@ -232,6 +232,12 @@ class Engine
   void apply(EngineInput& input, std::uint64_t step);
   void stepAll();
   void emit(std::uint64_t step, const std::chrono::steady_clock::time_point* deadline);
+  /// While paused: the faults that changed (an injection or clear by a service) go out
+  /// at once, alone, stamped as the next step's outputs will be (the first state they
+  /// act on, as when running); nothing else is sampled or published.
+  void emitFaultsWhilePaused();
+  /// After the faults that changed went out: they are not sent again.
+  void faultsSent();
   /// Whether /clock goes out with the outputs of `step`, which the schedule has it due
   /// at; records it when it does.
   bool takeClock(std::uint64_t step);
