@@ -1,5 +1,7 @@
 """Helpers shared by the rostests that fly the reference controller: a vehicle's
 odometry history and its setpoint publisher, and waits with wall-clock deadlines."""
+import importlib.machinery
+import importlib.util
 import math
 import os
 import threading
@@ -8,6 +10,7 @@ import xmlrpc.client
 
 import rosgraph
 import rosnode
+import rospkg
 import rospy
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
@@ -170,3 +173,13 @@ def wait_idle(pid, quiet, timeout):
             state["cpu"], state["since"] = cpu, now
         return now - state["since"] >= quiet
     return wait_until(idle, timeout)
+
+
+def load_plot_bag():
+    """scripts/plot_bag as a module (it has no .py suffix)."""
+    path = os.path.join(rospkg.RosPack().get_path("quadcopter_sim"), "scripts", "plot_bag")
+    loader = importlib.machinery.SourceFileLoader("plot_bag", path)
+    spec = importlib.util.spec_from_loader("plot_bag", loader)
+    module = importlib.util.module_from_spec(spec)
+    loader.exec_module(module)
+    return module

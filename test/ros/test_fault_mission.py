@@ -6,8 +6,6 @@ steady hold after the turn the applied rotor speeds are the closed form of a lev
 hover with eta_1 = 0.7 (eqs. (6)-(8): no torque and the weight carried need
 w2 = w3 = w4 = w_h and w1 = w_h / sqrt(0.7), w_h = sqrt(m g / (4 k))); and plot_bag
 writes the figures from that bag with the fault's instant."""
-import importlib.machinery
-import importlib.util
 import math
 import os
 import shutil
@@ -24,7 +22,7 @@ import rospkg
 import rospy
 import rosunit
 
-from flight_util import wait_connected, wait_until
+from flight_util import load_plot_bag, wait_connected, wait_until
 
 PACKAGE = "quadcopter_sim"
 NS = "/quadcopter"
@@ -37,16 +35,6 @@ STEADY_WINDOW = 1.0  # [s] of simulated time: the end of the hold after the turn
 STEADY_TOLERANCE = 0.01  # relative, of the rotor speeds in that window
 FIGURES = ("position.png", "position_error.png", "attitude.png", "body_rates.png", "rotor_speeds.png", "imu.png")
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-
-
-def load_plot_bag():
-    """scripts/plot_bag as a module (it has no .py suffix)."""
-    path = os.path.join(rospkg.RosPack().get_path(PACKAGE), "scripts", "plot_bag")
-    loader = importlib.machinery.SourceFileLoader("plot_bag", path)
-    spec = importlib.util.spec_from_loader("plot_bag", loader)
-    module = importlib.util.module_from_spec(spec)
-    loader.exec_module(module)
-    return module
 
 
 class FaultMission(unittest.TestCase):

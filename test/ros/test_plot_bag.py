@@ -3,8 +3,6 @@
 while the controller flies the simulator to a setpoint, with every sensor of the suite
 on (plot_bag.test): the figures of the flight and one per sensor; without the sensors'
 topics their figures are skipped and said so."""
-import importlib.machinery
-import importlib.util
 import math
 import os
 import shutil
@@ -19,7 +17,7 @@ import rospkg
 import rospy
 import rosunit
 
-from flight_util import Vehicle, wait_connected
+from flight_util import Vehicle, load_plot_bag, wait_connected
 
 PACKAGE = "quadcopter_sim"
 RECORD_SECONDS = 6  # [s]
@@ -29,20 +27,8 @@ FIGURES = ("position.png", "position_error.png", "attitude.png", "body_rates.png
 SENSOR_FIGURES = ("gnss.png", "baro.png", "mag.png", "range.png")
 SENSOR_TOPICS = ("gnss/fix", "gnss/vel", "baro/pressure", "mag", "range")
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-
-
 MAG_NOISE = 5.0e-7  # [T], mag/noise of plot_bag.test
 RANGE_NOISE = 0.02  # [m], range/noise of plot_bag.test
-
-
-def load_plot_bag():
-    """scripts/plot_bag as a module (it has no .py suffix)."""
-    path = os.path.join(rospkg.RosPack().get_path(PACKAGE), "scripts", "plot_bag")
-    loader = importlib.machinery.SourceFileLoader("plot_bag", path)
-    spec = importlib.util.spec_from_loader("plot_bag", loader)
-    module = importlib.util.module_from_spec(spec)
-    loader.exec_module(module)
-    return module
 
 
 class ClosedForms:
