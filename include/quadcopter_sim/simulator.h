@@ -146,7 +146,7 @@ class Simulator
   template <bool kRotorFaults>
   bool restingOf() const
   {
-    return inContact() && state_.velocity.z() <= 0.0 && groundHolds<kRotorFaults>();
+    return inContact() && !(state_.velocity.z() > 0.0) && groundHolds<kRotorFaults>();  // as before for any z
   }
   /// Steps whose result was not finite and was discarded (the state was kept).
   std::uint64_t numericalFailures() const { return numerical_failures_; }

@@ -141,9 +141,14 @@ class SensorsTest(unittest.TestCase):
         r = np.array(self.param("gnss/position"))
         fixes = self.recorder.wait("gnss/fix", SAMPLES)
         velocities = self.recorder.wait("gnss/vel", SAMPLES)
+        # Fix and velocity go out together with one stamp. Paired by stamp: the two
+        # subscriptions connect at different times (each first receives the latched
+        # message of its moment), so the lists may start one period apart.
+        vel_at = {vel.header.stamp.to_nsec(): vel for vel in velocities}
+        pairs = [(fix, vel_at[fix.header.stamp.to_nsec()]) for fix in fixes if fix.header.stamp.to_nsec() in vel_at]
+        self.assertGreaterEqual(len(pairs), SAMPLES // 2, "fixes without the velocity of their stamp")
         moved = []
-        for fix, vel in zip(fixes, velocities):
-            self.assertEqual(fix.header.stamp, vel.header.stamp)
+        for fix, vel in pairs:
             odom = self.recorder.odom_at(fix.header.stamp)
             if odom is None:
                 continue
