@@ -492,16 +492,7 @@ void Engine::advance(std::uint64_t target, const std::chrono::steady_clock::time
   {
     if (!pending_.empty() && pending_.front().step <= steps_)
     {
-      bool calls = false;
-      while (!pending_.empty() && pending_.front().step <= steps_)
-      {
-        Queue::Entry entry = std::move(pending_.front());
-        pending_.pop_front();
-        calls = calls || entry.input.kind == EngineInput::Kind::kCall;
-        apply(entry.input, entry.step);
-      }
-      if (calls)
-        checkFaultChanges();                 // a call may have injected or cleared a fault (a command cannot)
+      applyPending();
       next_output = nextOutputStep(steps_);  // an input may have switched the markers
     }
     if (paused_ || steps_ >= target)
@@ -513,7 +504,6 @@ void Engine::advance(std::uint64_t target, const std::chrono::steady_clock::time
       next_output = nextOutputStep(steps_);
     }
   }
-  emitFaultsWhilePaused();  // a service's fault change while paused is seen at once
   if (paused_ && steps_ < target)
   {
     // Paused inside the batch: what came later takes effect when it resumes.
@@ -529,6 +519,11 @@ void Engine::applyDue()
   for (Queue::Entry& e : incoming_)
     pending_.push_back(std::move(e));
   incoming_.clear();
+  applyPending();
+}
+
+void Engine::applyPending()
+{
   bool calls = false;
   while (!pending_.empty() && pending_.front().step <= steps_)
   {
@@ -539,8 +534,8 @@ void Engine::applyDue()
   }
   if (calls)
   {
-    checkFaultChanges();  // a call may have injected or cleared a fault (a command cannot)
-    emitFaultsWhilePaused();
+    checkFaultChanges();      // a call may have injected or cleared a fault (a command cannot)
+    emitFaultsWhilePaused();  // and while paused the change is seen at once
   }
 }
 

@@ -230,6 +230,9 @@ class Engine
 
  private:
   void apply(EngineInput& input, std::uint64_t step);
+  /// Applies the pending inputs of the steps done (up to steps_), in order; after a call
+  /// (a service), the faults it may have changed (emitted at once while paused).
+  void applyPending();
   void stepAll();
   void emit(std::uint64_t step, const std::chrono::steady_clock::time_point* deadline);
   /// While paused: the faults that changed (an injection or clear by a service) go out
